@@ -1,0 +1,9 @@
+# The fixed-memory controller. Pure C++: no OS, HAL or vendor headers, no heap, no clock.
+# Every module adds its sources under core/src/<module>/ and its headers under core/include/softjoint/<module>/.
+file(GLOB_RECURSE SOFTJOINT_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(softjoint_core STATIC ${SOFTJOINT_CORE_SOURCES})
+target_include_directories(softjoint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(softjoint_core PUBLIC softjoint_eigen)
+# Eigen must never reach for the heap in core; on the host the tests also arm Eigen's run-time check.
+target_compile_definitions(softjoint_core PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=16384)
+softjoint_project_warnings(softjoint_core)

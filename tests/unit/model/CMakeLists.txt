@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_model SOURCES joint_model_test.cpp)
