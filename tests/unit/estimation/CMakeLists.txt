@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_estimation SOURCES imu_sample_test.cpp)
