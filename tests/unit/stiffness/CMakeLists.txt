@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_stiffness SOURCES stiffness_targets_test.cpp)
