@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_metrics SOURCES step_metrics_test.cpp LIBS softjoint_metrics)
