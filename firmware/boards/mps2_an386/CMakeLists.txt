@@ -1,0 +1,9 @@
+# mps2_an386: the Cortex-M4F board QEMU emulates (-machine mps2-an386). Images for it are made with
+# softjoint_add_firmware_image(NAME .. BOARD mps2_an386 SOURCES ..), see cmake/SoftjointFirmware.cmake.
+add_library(softjoint_board_mps2_an386 OBJECT startup.cpp instruction_counter.cpp)
+target_include_directories(softjoint_board_mps2_an386 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(softjoint_board_mps2_an386 PUBLIC softjoint_fw_common)
+target_link_options(softjoint_board_mps2_an386 INTERFACE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+set_target_properties(softjoint_board_mps2_an386 PROPERTIES
+  SOFTJOINT_LINKER_SCRIPTS "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld;${PROJECT_SOURCE_DIR}/firmware/common/softjoint_cortex_m_sections.ld")
+softjoint_project_warnings(softjoint_board_mps2_an386)

@@ -1,0 +1,12 @@
+# Test images for mps2_an386 (firmware build; the host build's tests/firmware/CMakeLists.txt runs and checks them).
+#   fw_selfcheck      the whole core, every algorithm once (issue 2, the fixed-memory proof)
+#   fw_bad_malloc     calls malloc on purpose: proves the heap check catches a heap
+#   fw_icount_check   loops of known instruction count against the instruction counter
+#   fw_fault_check    executes an undefined instruction: proves faults end the run with a nonzero status
+set(selfcheck_dir ${CMAKE_CURRENT_SOURCE_DIR}/../selfcheck)
+softjoint_add_firmware_image(NAME fw_selfcheck BOARD mps2_an386
+  SOURCES ${selfcheck_dir}/core_selfcheck.cpp ${selfcheck_dir}/firmware_main.cpp
+  LIBS softjoint_core)
+softjoint_add_firmware_image(NAME fw_bad_malloc BOARD mps2_an386 SOURCES bad_malloc.cpp)
+softjoint_add_firmware_image(NAME fw_icount_check BOARD mps2_an386 SOURCES icount_check.cpp)
+softjoint_add_firmware_image(NAME fw_fault_check BOARD mps2_an386 SOURCES fault_check.cpp)
