@@ -11,3 +11,6 @@ add_test(NAME protocol_canmatrix_crosscheck
          COMMAND ${SOFTJOINT_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_canmatrix_crosscheck.py
                  --tool $<TARGET_FILE:softjoint_frame_text> --dbc ${CMAKE_SOURCE_DIR}/protocol/softjoint.dbc)
 set_tests_properties(protocol_generated_up_to_date protocol_canmatrix_crosscheck PROPERTIES LABELS "protocol")
+add_test(NAME protocol_ctl_cli
+         COMMAND ${SOFTJOINT_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_ctl.py --tool $<TARGET_FILE:softjoint_frame_text>)
+set_tests_properties(protocol_ctl_cli PROPERTIES LABELS "protocol" TIMEOUT 120)
