@@ -346,5 +346,20 @@ TEST(Pid, PressurePidKeepsItsParametersWhenGivenBadOnes) {
   EXPECT_FALSE(pid.state().has_previous);
 }
 
+TEST(Pid, ChangingTheIntegralGainOnTheFlyDoesNotBumpTheCommand) {
+  PidParams<double> p = loop_params();
+  PressurePid<double> a, b;
+  ASSERT_EQ(a.configure(p), PidParamsStatus::kOk);
+  ASSERT_EQ(b.configure(p), PidParamsStatus::kOk);
+  for (int k = 0; k < 50; ++k) {
+    a.step(60.0, 40.0 + 0.2 * k, kDt);
+    b.step(60.0, 40.0 + 0.2 * k, kDt);
+  }
+  p.ki_per_kPa_s *= 3.0;
+  ASSERT_EQ(b.configure(p), PidParamsStatus::kOk);
+  EXPECT_EQ(b.step(60.0, 50.0, kDt), a.step(60.0, 50.0, kDt));
+  EXPECT_NE(b.step(60.0, 50.0, kDt), a.step(60.0, 50.0, kDt));  // from then on the new gain acts
+}
+
 }  // namespace
 }  // namespace softjoint::control

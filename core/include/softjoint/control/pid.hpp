@@ -102,7 +102,7 @@ void pid_reset(PidState<Scalar>* state) {
 
 // Bumpless reset: afterwards, pid_step(setpoint_kPa, measured_kPa, dt, feedforward) with these same values
 // returns `output` (clamped to the limits) for any dt, up to rounding. The derivative restarts from
-// measured_kPa.
+// measured_kPa; the refusal counters are cleared as by pid_reset().
 template <typename Scalar>
 void pid_reset_to_output(PidState<Scalar>* state, const PidParams<Scalar>& p, Scalar output,
                          Scalar setpoint_kPa, Scalar measured_kPa, Scalar feedforward = Scalar(0)) {
@@ -163,8 +163,8 @@ template <typename Scalar>
 class PressurePid {
  public:
   // Keeps the previous parameters (zero gains by default) if `params` is invalid. The state is not touched,
-  // so gains can be changed on the fly; the integral is stored in command units, so that does not bump
-  // either.
+  // so gains can be changed on the fly; the integral is stored in command units, so a new K_i does not
+  // bump the command (a new K_p does, by the change of K_p times the current error).
   PidParamsStatus configure(const PidParams<Scalar>& params) {
     const PidParamsStatus status = validate(params);
     if (status == PidParamsStatus::kOk) params_ = params;
