@@ -35,7 +35,7 @@ TEST(ProtocolCodec, HeartbeatRoundTrips) {
   sp::Heartbeat in;
   in.state = sp::JointState::kFault;
   in.mode = sp::ControlMode::kDirectPressure;
-  in.error_bits = sp::error_bit::kOverPressure | sp::error_bit::kParamInvalid | 0x80000000u;
+  in.error_bits = sp::error_bit::kOverPressure | sp::error_bit::kInvalidParameters | 0x80000000u;
   in.loop_overrun = true;
   in.counter = 255;
   const sp::Heartbeat out = round_trip(in);

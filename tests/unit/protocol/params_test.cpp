@@ -46,8 +46,8 @@ TEST(ProtocolParams, ValueChecks) {
   EXPECT_EQ(sp::check_param_value(node, 56.0f), sp::ParamStatus::kOutOfRange);
   EXPECT_EQ(sp::check_param_value(node, NAN), sp::ParamStatus::kOutOfRange);
   const sp::ParamInfo& pmax = *sp::find_param(sp::param_id::kPressureMaxKPa);
-  EXPECT_EQ(sp::check_param_value(pmax, 150.5f), sp::ParamStatus::kOk);
-  EXPECT_EQ(sp::check_param_value(pmax, 200.0f), sp::ParamStatus::kOutOfRange);  // can't be raised from the bus
+  EXPECT_EQ(sp::check_param_value(pmax, 120.5f), sp::ParamStatus::kOk);
+  EXPECT_EQ(sp::check_param_value(pmax, 139.0f), sp::ParamStatus::kOutOfRange);  // can't be raised from the bus
   EXPECT_EQ(sp::check_param_value(pmax, INFINITY), sp::ParamStatus::kOutOfRange);
 }
 

@@ -72,15 +72,14 @@ inline constexpr uint8_t kParamStatusCount = 7;
 // heartbeat error_bits; latched until clear_faults
 namespace error_bit {
 inline constexpr uint32_t kCommandTimeout = uint32_t{1} << 0;
-inline constexpr uint32_t kSensorStale = uint32_t{1} << 1;
-inline constexpr uint32_t kSensorImplausible = uint32_t{1} << 2;
-inline constexpr uint32_t kOverPressure = uint32_t{1} << 3;
-inline constexpr uint32_t kNotANumber = uint32_t{1} << 4;
-inline constexpr uint32_t kMpcFailure = uint32_t{1} << 5;
-inline constexpr uint32_t kLoopOverrun = uint32_t{1} << 6;
-inline constexpr uint32_t kBusError = uint32_t{1} << 7;
-inline constexpr uint32_t kEmergencyStop = uint32_t{1} << 8;
-inline constexpr uint32_t kParamInvalid = uint32_t{1} << 9;
+inline constexpr uint32_t kPressureStale = uint32_t{1} << 1;
+inline constexpr uint32_t kImuStale = uint32_t{1} << 2;
+inline constexpr uint32_t kSensorImplausible = uint32_t{1} << 3;
+inline constexpr uint32_t kOverPressure = uint32_t{1} << 4;
+inline constexpr uint32_t kNonFinite = uint32_t{1} << 5;
+inline constexpr uint32_t kMpcTrouble = uint32_t{1} << 6;
+inline constexpr uint32_t kEmergencyStop = uint32_t{1} << 7;
+inline constexpr uint32_t kInvalidParameters = uint32_t{1} << 8;
 }  // namespace
 
 enum class MessageKind : uint8_t {
