@@ -35,6 +35,7 @@ function(softjoint_add_firmware_image)
     COMMAND ${CMAKE_COMMAND} -DELF=$<TARGET_FILE:${F_NAME}> -DSIZE=${CMAKE_SIZE} -DNAME=${F_NAME}
             -DBOARD=${F_BOARD} -DJSON=${out_dir}/${F_NAME}.size.json -P ${CMAKE_CURRENT_FUNCTION_LIST_FILE}
     DEPENDS ${F_NAME}
+    COMMENT "Size of ${F_NAME}"
     VERBATIM)
 endfunction()
 
