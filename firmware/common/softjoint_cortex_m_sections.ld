@@ -1,5 +1,5 @@
-/* Section layout shared by every Cortex-M board. The including script defines the regions FLASH and RAM and the
- * symbol __stack_size. Symbols the startup code and the stack painter use:
+/* Section layout shared by every Cortex-M board. The including script defines the regions FLASH and RAM, the
+ * alias STACK_RAM (the region the stack goes to) and the symbol __stack_size. Symbols the startup code and the stack painter use:
  *   __data_load, __data_start, __data_end   .data image in FLASH and its place in RAM
  *   __bss_start, __bss_end                  zeroed at reset
  *   __init_array_start, __init_array_end    static constructors, run by the reset handler
@@ -61,10 +61,10 @@ SECTIONS
     . += __stack_size;
     . = ALIGN(8);
     __stack_top = .;
-  } > RAM
+  } > STACK_RAM
 
-  end = .;
-  _end = .;
+  end = __bss_end;
+  _end = __bss_end;
 
   /DISCARD/ : { *(.fini_array*) *(.fini) }
 }

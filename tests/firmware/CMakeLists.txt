@@ -25,11 +25,10 @@ softjoint_project_warnings(softjoint_selfcheck_host)
 
 # The formatter's own unit test (it is what both sides print through).
 softjoint_add_unit_test(NAME test_fw_text_format
-  SOURCES text_format_test.cpp ${PROJECT_SOURCE_DIR}/firmware/common/src/text_format.cpp
-  LABELS "unit;firmware")
+  SOURCES text_format_test.cpp ${PROJECT_SOURCE_DIR}/firmware/common/src/text_format.cpp)
 target_include_directories(test_fw_text_format PRIVATE ${PROJECT_SOURCE_DIR}/firmware/common/include)
 
-foreach(image fw_selfcheck fw_icount_check fw_fault_check)
+foreach(image fw_selfcheck fw_icount_check fw_fault_check fw_stm32f405_core)
   add_test(NAME firmware_no_heap.${image}
            COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.py ${images}/${image}.elf
                    --nm ${SOFTJOINT_ARM_NM})
@@ -51,6 +50,7 @@ add_test(NAME firmware_fault_reports_and_exits
                  --expect-regex "FAULT HardFault")
 set_tests_properties(
   firmware_no_heap.fw_selfcheck firmware_no_heap.fw_icount_check firmware_no_heap.fw_fault_check
+  firmware_no_heap.fw_stm32f405_core
   firmware_no_heap_catches_malloc firmware_selfcheck_matches_host firmware_selfcheck_comparator
   firmware_icount_counts_loops firmware_fault_reports_and_exits
   PROPERTIES LABELS firmware TIMEOUT 180)

@@ -14,4 +14,7 @@ MEMORY
  * -Wl,--defsym=__stack_size=<bytes>. */
 __stack_size = DEFINED(__stack_size) ? __stack_size : 0x8000;
 
+/* The stack lives in RAM. */
+REGION_ALIAS("STACK_RAM", RAM);
+
 INCLUDE softjoint_cortex_m_sections.ld

@@ -3,6 +3,7 @@
 #   fw_bad_malloc     calls malloc on purpose: proves the heap check catches a heap
 #   fw_icount_check   loops of known instruction count against the instruction counter
 #   fw_fault_check    executes an undefined instruction: proves faults end the run with a nonzero status
+#   fw_stm32f405_core the whole core on the stm32f405 board (size, heap check)
 set(selfcheck_dir ${CMAKE_CURRENT_SOURCE_DIR}/../selfcheck)
 softjoint_add_firmware_image(NAME fw_selfcheck BOARD mps2_an386
   SOURCES ${selfcheck_dir}/core_selfcheck.cpp ${selfcheck_dir}/firmware_main.cpp
@@ -10,3 +11,8 @@ softjoint_add_firmware_image(NAME fw_selfcheck BOARD mps2_an386
 softjoint_add_firmware_image(NAME fw_bad_malloc BOARD mps2_an386 SOURCES bad_malloc.cpp)
 softjoint_add_firmware_image(NAME fw_icount_check BOARD mps2_an386 SOURCES icount_check.cpp)
 softjoint_add_firmware_image(NAME fw_fault_check BOARD mps2_an386 SOURCES fault_check.cpp)
+
+# The real board: the whole core in the stm32f405 image (size report and heap link check; no emulator run).
+softjoint_add_firmware_image(NAME fw_stm32f405_core BOARD stm32f405
+  SOURCES ${selfcheck_dir}/core_selfcheck.cpp stm32f405_core_main.cpp
+  LIBS softjoint_core)
