@@ -13,6 +13,7 @@
 #include "softjoint/joint/joint_state_machine.hpp"
 #include "softjoint/joint/safety_supervisor.hpp"
 #include "softjoint/model/joint_model.hpp"
+#include "softjoint/protocol/messages.hpp"
 
 namespace softjoint::selfcheck {
 namespace {
@@ -151,6 +152,34 @@ void check_joint(Printer& out) {
   out.value("state_machine.final_state", static_cast<std::int32_t>(machine.state()));
 }
 
+// core/protocol: a telemetry frame encoded (scaling, rounding, packing) and decoded back.
+void check_protocol(Printer& out) {
+  using namespace softjoint::protocol;
+  TelemetryState telemetry;
+  telemetry.theta_rad = 0.61234f;
+  telemetry.thetadot_rad_per_s = -1.2345f;
+  telemetry.pressure_0_kPa = 87.654f;
+  telemetry.pressure_1_kPa = 12.341f;
+  CanFrame frame;
+  out.value("protocol.encode", static_cast<std::int32_t>(encode(3, telemetry, &frame)));
+  out.value("protocol.id", frame.id);
+  out.value("protocol.dlc", static_cast<std::uint32_t>(frame.dlc));
+  std::uint32_t low = 0;
+  std::uint32_t high = 0;
+  for (int i = 0; i < 4; ++i) {
+    low |= static_cast<std::uint32_t>(frame.data[i]) << (8 * i);
+    high |= static_cast<std::uint32_t>(frame.data[i + 4]) << (8 * i);
+  }
+  out.value("protocol.data_low", low);
+  out.value("protocol.data_high", high);
+  TelemetryState decoded;
+  out.value("protocol.decode", static_cast<std::int32_t>(decode(frame, 3, &decoded)));
+  out.value("protocol.theta_rad", decoded.theta_rad);
+  out.value("protocol.thetadot_rad_per_s", decoded.thetadot_rad_per_s);
+  out.value("protocol.pressure_0_kPa", decoded.pressure_0_kPa);
+  out.value("protocol.pressure_1_kPa", decoded.pressure_1_kPa);
+}
+
 }  // namespace
 
 void run_selfcheck(Printer& out) {
@@ -160,6 +189,7 @@ void run_selfcheck(Printer& out) {
   check_pid(out);
   check_stiffness_targets(out);
   check_joint(out);
+  check_protocol(out);
   out.line("selfcheck end");
 }
 
