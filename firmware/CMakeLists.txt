@@ -8,3 +8,7 @@ foreach(board_cmake ${SOFTJOINT_BOARD_DIRS})
 endforeach()
 # Test images (the fixed-memory self-check and friends); the host build's tests/firmware runs them in QEMU.
 add_subdirectory(${PROJECT_SOURCE_DIR}/tests/firmware/images ${CMAKE_BINARY_DIR}/tests/firmware/images)
+# Firmware benchmark images (e.g. instructions per MPC solve), if a helper has added them.
+if(EXISTS ${PROJECT_SOURCE_DIR}/benchmarks/firmware/CMakeLists.txt)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/benchmarks/firmware ${CMAKE_BINARY_DIR}/benchmarks/firmware)
+endif()

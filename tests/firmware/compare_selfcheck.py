@@ -56,10 +56,10 @@ def parse(text):
 
 
 def compare(host, fw):
-    """Returns (list of problems, max relative difference, max absolute difference)."""
+    """Returns (list of problems, (max relative difference, its label), (max absolute difference, its label))."""
     problems = []
-    max_rel = 0.0
-    max_abs = 0.0
+    max_rel = (0.0, "")
+    max_abs = (0.0, "")
     if host is None or fw is None:
         return ["missing 'selfcheck begin'/'selfcheck end' in the " + ("host" if host is None else "firmware")
                 + " output"], max_rel, max_abs
@@ -85,9 +85,9 @@ def compare(host, fw):
             continue
         diff = abs(f - h)
         scale = max(abs(f), abs(h))
-        max_abs = max(max_abs, diff)
+        max_abs = max(max_abs, (diff, h_label))
         if scale > 0:
-            max_rel = max(max_rel, diff / scale)
+            max_rel = max(max_rel, (diff / scale, h_label))
         if diff > RTOL * scale + ATOL:
             problems.append(f"{h_label}: host {h_tok}, firmware {f_tok}, |diff| {diff:.3g} > "
                             f"{RTOL:g} * {scale:.3g} + {ATOL:g}")
@@ -152,8 +152,9 @@ def main():
         print("MISMATCH " + p, file=sys.stderr)
     if problems:
         return 1
-    print(f"compare_selfcheck: {len(host)} values agree (largest relative difference {max_rel:.3g}, largest "
-          f"absolute {max_abs:.3g}; tolerance {RTOL:g} relative + {ATOL:g} absolute)")
+    print(f"compare_selfcheck: {len(host)} values agree (largest relative difference {max_rel[0]:.3g} in "
+          f"{max_rel[1]}, largest absolute {max_abs[0]:.3g} in {max_abs[1]}; tolerance {RTOL:g} relative + "
+          f"{ATOL:g} absolute)")
     return 0
 
 
