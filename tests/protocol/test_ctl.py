@@ -174,6 +174,34 @@ class CtlTest(unittest.TestCase):
         rc, _, err = self.ctl("param", "get", "no_such_param")
         self.assertEqual(rc, 2)
 
+    def test_keepalive_sends_operator_heartbeats(self):
+        rc, _, _ = self.ctl("keepalive", "--duration", "0.45")
+        self.assertEqual(rc, 0)
+        time.sleep(0.05)
+        beats = [v for name, v in self.joint.received if name == "operator_heartbeat"]
+        self.assertGreaterEqual(len(beats), 3)
+        self.assertEqual([int(v["counter"]) for v in beats[:3]], [0, 1, 2])
+        before = len(beats)
+        rc, _, _ = self.ctl("stream", "--count", "2", "--keepalive")
+        self.assertEqual(rc, 0)
+        time.sleep(0.05)
+        self.assertGreater(len([1 for name, _ in self.joint.received if name == "operator_heartbeat"]), before)
+
+    def test_decode_prints_a_log(self):
+        log = os.path.join(self.tmp.name, "in.log")
+        with open(log, "w", encoding="utf-8") as f:
+            f.write("(1.000000) vcan0 025#74140000EF1A0000\n")   # setpoint 30 deg, 10 psig
+            f.write("(1.100000) vcan0 025#7414\n")               # wrong length
+            f.write("garbage\n")
+            f.write("(1.200000) vcan0 0A3#0100000000000000\n")   # arm, node 5
+        rc, out, _ = self.ctl("decode", log)
+        self.assertEqual(rc, 0)
+        lines = out.strip().splitlines()
+        self.assertEqual(len(lines), 3)
+        self.assertEqual(lines[0], "(1.000000) node 1 setpoint theta_goal_rad=0.5236 stiffness_pressure_kPa=68.95")
+        self.assertIn("not a valid softjoint frame", lines[1])
+        self.assertEqual(lines[2], "(1.200000) node 5 arm_request action=1")
+
     def test_version_and_status(self):
         rc, out, _ = self.ctl("version")
         self.assertEqual(rc, 0)

@@ -5,7 +5,8 @@ carries rad and kPa.
   ./softjoint ctl arm                       ./softjoint ctl set --angle-deg 30 --stiffness-psig 10
   ./softjoint ctl mode mpc                  ./softjoint ctl param get command_timeout_s
   ./softjoint ctl stream --duration 5       ./softjoint ctl record --log run.log --csv run.csv --duration 10
-  ./softjoint ctl plot run.log --out run.png
+  ./softjoint ctl plot run.log --out run.png    ./softjoint ctl keepalive &   (operator heartbeat, 10 Hz)
+  candump -L vcan0 | ./softjoint ctl decode -
 Bus options: --interface socketcan|slcan|virtual (default socketcan), --channel (default vcan0), --node (default 1).
 Exit status: 0 done (and confirmed by the joint where a reply is expected), 1 no or negative reply, 2 bad usage.
 """
@@ -38,7 +39,26 @@ class Joint:
             kwargs["bitrate"] = args.bitrate
         self.bus = can.Bus(**kwargs)
 
+    def start_keepalive(self, period_s=0.1):
+        """Sends operator_heartbeat every period_s from a thread, so an armed joint sees the operator as present."""
+        import threading
+
+        self._keepalive_stop = threading.Event()
+
+        def run():
+            counter = 0
+            while not self._keepalive_stop.is_set():
+                self.send("operator_heartbeat", counter=counter)
+                counter = (counter + 1) % 256
+                self._keepalive_stop.wait(period_s)
+
+        self._keepalive = threading.Thread(target=run, daemon=True)
+        self._keepalive.start()
+
     def close(self):
+        if getattr(self, "_keepalive", None) is not None:
+            self._keepalive_stop.set()
+            self._keepalive.join(timeout=1.0)
         self.bus.shutdown()
 
     def send(self, name, **values):
@@ -187,7 +207,18 @@ def stream_rows(args, p, joint, on_frame=None):
                 return
 
 
+def cmd_keepalive(args, p, joint):
+    joint.start_keepalive()
+    try:
+        time.sleep(args.duration if args.duration is not None else 1e9)
+    except KeyboardInterrupt:
+        pass
+    return 0
+
+
 def cmd_stream(args, p, joint):
+    if args.keepalive:
+        joint.start_keepalive()
     n = 0
     for row in stream_rows(args, p, joint):
         n += 1
@@ -199,6 +230,8 @@ def cmd_stream(args, p, joint):
 
 
 def cmd_record(args, p, joint):
+    if args.keepalive:
+        joint.start_keepalive()
     with open(args.log, "w", encoding="utf-8") as log:
         def write(msg):
             if not msg.is_extended_id and not msg.is_error_frame:
@@ -213,6 +246,28 @@ def cmd_record(args, p, joint):
     if args.csv:
         logs.write_csv(rows, args.csv)
     print(f"recorded {len(rows)} telemetry rows to {args.log}" + (f" and {args.csv}" if args.csv else ""))
+    return 0
+
+
+def cmd_decode(args, p):
+    """Prints every softjoint frame of a candump -l / -L log (or stdin with '-'), decoded."""
+    source = sys.stdin if args.log == "-" else open(args.log, encoding="utf-8")
+    try:
+        for line in source:
+            m = logs.CANDUMP_LINE.match(line)
+            if not m or len(m.group(4)) % 2:
+                continue
+            ident, data = int(m.group(3), 16), bytes.fromhex(m.group(4))
+            decoded = p.decode(ident, data)
+            if decoded is None:
+                print(f"({m.group(1)}) {ident:03X}#{data.hex().upper()} not a valid softjoint frame", flush=True)
+                continue
+            name, node, values = decoded
+            fields = " ".join(f"{k}={v:.7g}" for k, v in values.items())
+            print(f"({m.group(1)}) node {node} {name} {fields}".rstrip(), flush=True)
+    finally:
+        if source is not sys.stdin:
+            source.close()
     return 0
 
 
@@ -271,9 +326,15 @@ def build_parser():
         s = sub.add_parser(name, help=text)
         s.add_argument("--duration", type=float, default=None, help="seconds (default: until Ctrl-C)")
         s.add_argument("--count", type=int, default=0, help="stop after this many telemetry rows")
+        s.add_argument("--keepalive", action="store_true",
+                       help="also send operator_heartbeat every 100 ms (keeps an armed joint from timing out)")
         if name == "record":
             s.add_argument("--log", required=True, help="candump -l format output")
             s.add_argument("--csv", help="telemetry CSV output")
+    s = sub.add_parser("keepalive", help="send operator_heartbeat every 100 ms (until Ctrl-C or --duration)")
+    s.add_argument("--duration", type=float, default=None)
+    s = sub.add_parser("decode", help="print the frames of a candump -l/-L log (or - for stdin) decoded")
+    s.add_argument("log")
     s = sub.add_parser("csv", help="telemetry CSV from a candump log (offline)")
     s.add_argument("log")
     s.add_argument("--out", required=True)
@@ -285,8 +346,8 @@ def build_parser():
 
 ONLINE = {"arm": cmd_arm_like, "disarm": cmd_arm_like, "clear-faults": cmd_arm_like, "estop": cmd_estop,
           "mode": cmd_mode, "set": cmd_set, "pressure": cmd_pressure, "param": cmd_param, "version": cmd_version,
-          "status": cmd_status, "stream": cmd_stream, "record": cmd_record}
-OFFLINE = {"csv": cmd_csv, "plot": cmd_plot}
+          "status": cmd_status, "stream": cmd_stream, "record": cmd_record, "keepalive": cmd_keepalive}
+OFFLINE = {"csv": cmd_csv, "plot": cmd_plot, "decode": cmd_decode}
 
 
 def main(argv=None):

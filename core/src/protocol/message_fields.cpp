@@ -79,6 +79,9 @@ constexpr FieldInfo kParamResponseFields[] = {
     {"status", ""},
     {"value", ""},
 };
+constexpr FieldInfo kOperatorHeartbeatFields[] = {
+    {"counter", ""},
+};
 constexpr FieldInfo kValveCommandFields[] = {
     {"valve_0", ""},
     {"valve_1", ""},
@@ -112,6 +115,7 @@ constexpr MessageInfo kInfos[] = {
     {MessageKind::kVersionReply, 0x0A, "version_reply", "system", 6, kVersionReplyFields, 0x00FFFFFFFFFFFFFFu},
     {MessageKind::kParamRequest, 0x0B, "param_request", "system", 3, kParamRequestFields, 0xFFFFFFFF00FFFFFFu},
     {MessageKind::kParamResponse, 0x0C, "param_response", "system", 4, kParamResponseFields, 0xFFFFFFFFFFFFFFFFu},
+    {MessageKind::kOperatorHeartbeat, 0x0D, "operator_heartbeat", "system", 1, kOperatorHeartbeatFields, 0x00000000000000FFu},
     {MessageKind::kValveCommand, 0x10, "valve_command", "plant", 2, kValveCommandFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kPressureSample, 0x11, "pressure_sample", "plant", 2, kPressureSampleFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kImuAccel, 0x12, "imu_accel", "plant", 2, kImuAccelFields, 0xFFFFFFFFFFFFFFFFu},
@@ -217,6 +221,11 @@ bool get_field(const Message& message, uint8_t index, double* value) {
         case 1: *value = static_cast<double>(message.param_response.param_id); return true;
         case 2: *value = static_cast<double>(static_cast<uint8_t>(message.param_response.status)); return true;
         case 3: *value = static_cast<double>(message.param_response.value); return true;
+        default: return false;
+      }
+    case MessageKind::kOperatorHeartbeat:
+      switch (index) {
+        case 0: *value = static_cast<double>(message.operator_heartbeat.counter); return true;
         default: return false;
       }
     case MessageKind::kValveCommand:
@@ -396,6 +405,14 @@ bool set_field(Message* message, uint8_t index, double value) {
           message->param_response.status = static_cast<ParamStatus>(static_cast<uint8_t>(value));
           return true;
         case 3: message->param_response.value = to_float(value); return true;
+        default: return false;
+      }
+    case MessageKind::kOperatorHeartbeat:
+      switch (index) {
+        case 0:
+          if (!integral_in(value, 255.0)) return false;
+          message->operator_heartbeat.counter = static_cast<uint8_t>(value);
+          return true;
         default: return false;
       }
     case MessageKind::kValveCommand:

@@ -19,6 +19,7 @@ bool is_known_command(uint8_t command) {
     case 0x0A:
     case 0x0B:
     case 0x0C:
+    case 0x0D:
     case 0x10:
     case 0x11:
     case 0x12:
@@ -539,6 +540,29 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, ParamResponse*
   return DecodeStatus::kOk;
 }
 
+EncodeStatus encode(uint8_t node, const OperatorHeartbeat& message, CanFrame* out) {
+  if (out == nullptr) return EncodeStatus::kNullOutput;
+  if (!is_valid_node(node)) return EncodeStatus::kBadNode;
+  uint64_t payload = 0;
+  detail::put_bits(&payload, 0, 8, message.counter);
+  detail::store_frame(make_id(node, OperatorHeartbeat::kCommand), payload, out);
+  return EncodeStatus::kOk;
+}
+
+DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, OperatorHeartbeat* out) {
+  if (out == nullptr) return DecodeStatus::kNullOutput;
+  const DecodeStatus header = check_header(frame, OperatorHeartbeat::kCommand, expected_node);
+  if (header != DecodeStatus::kOk) return header;
+  const uint64_t payload = detail::load_payload(frame);
+  OperatorHeartbeat value;
+  {
+    const uint64_t raw = detail::get_bits(payload, 0, 8);
+    value.counter = static_cast<uint8_t>(raw);
+  }
+  *out = value;
+  return DecodeStatus::kOk;
+}
+
 EncodeStatus encode(uint8_t node, const ValveCommand& message, CanFrame* out) {
   if (out == nullptr) return EncodeStatus::kNullOutput;
   if (!is_valid_node(node)) return EncodeStatus::kBadNode;
@@ -742,6 +766,8 @@ EncodeStatus encode(const Message& message, CanFrame* out) {
       return encode(message.node, message.param_request, out);
     case MessageKind::kParamResponse:
       return encode(message.node, message.param_response, out);
+    case MessageKind::kOperatorHeartbeat:
+      return encode(message.node, message.operator_heartbeat, out);
     case MessageKind::kValveCommand:
       return encode(message.node, message.valve_command, out);
     case MessageKind::kPressureSample:
@@ -811,6 +837,10 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Message* out) 
     case ParamResponse::kCommand:
       status = decode(frame, expected_node, &out->param_response);
       kind = MessageKind::kParamResponse;
+      break;
+    case OperatorHeartbeat::kCommand:
+      status = decode(frame, expected_node, &out->operator_heartbeat);
+      kind = MessageKind::kOperatorHeartbeat;
       break;
     case ValveCommand::kCommand:
       status = decode(frame, expected_node, &out->valve_command);

@@ -58,6 +58,12 @@ TEST(ProtocolCodec, EmptyMessagesRoundTrip) {
   EXPECT_EQ(sp::decode(frame, kNode, &stop), DecodeStatus::kWrongMessage);
 }
 
+TEST(ProtocolCodec, OperatorHeartbeatRoundTrips) {
+  sp::OperatorHeartbeat in;
+  in.counter = 200;
+  EXPECT_EQ(round_trip(in).counter, 200);
+}
+
 TEST(ProtocolCodec, CommandsRoundTrip) {
   sp::ArmRequest arm;
   arm.action = sp::ArmAction::kClearFaults;
@@ -116,13 +122,13 @@ TEST(ProtocolCodec, TelemetryRoundTrips) {
   sp::TelemetryControl control;
   control.pressure_d0_kPa = 12.5f;
   control.pressure_d1_kPa = 99.99f;
-  control.mpc_status = sp::MpcStatus::kMaxIterations;
+  control.mpc_status = sp::MpcStatus::kIterationCap;
   control.mpc_iterations = 42;
   control.solve_time_s = 0.000873f;
   const sp::TelemetryControl c = round_trip(control);
   EXPECT_NEAR(c.pressure_d0_kPa, 12.5f, 1e-5);
   EXPECT_NEAR(c.pressure_d1_kPa, 99.99f, 0.005 + 1e-5);
-  EXPECT_EQ(c.mpc_status, sp::MpcStatus::kMaxIterations);
+  EXPECT_EQ(c.mpc_status, sp::MpcStatus::kIterationCap);
   EXPECT_EQ(c.mpc_iterations, 42);
   EXPECT_NEAR(c.solve_time_s, 0.000873f, 0.5e-6 + 1e-9);
 }

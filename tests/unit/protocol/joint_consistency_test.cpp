@@ -3,6 +3,7 @@
 // changes, this test says so.
 #include <gtest/gtest.h>
 
+#include "softjoint/control/mpc/mpc_types.hpp"
 #include "softjoint/joint/firmware_limits.hpp"
 #include "softjoint/joint/joint_state.hpp"
 #include "softjoint/protocol/messages.hpp"
@@ -10,6 +11,7 @@
 
 namespace sp = softjoint::protocol;
 namespace sj = softjoint::joint;
+namespace mpc = softjoint::control::mpc;
 
 TEST(ProtocolJointConsistency, StatesAndModesHaveTheSameNumbers) {
   EXPECT_EQ(static_cast<int>(sp::JointState::kBoot), static_cast<int>(sj::JointState::kBoot));
@@ -42,4 +44,12 @@ TEST(ProtocolJointConsistency, ParameterLimitsAreTheFirmwareLimits) {
   EXPECT_EQ(sp::find_param(sp::param_id::kThetaMaxRad)->max, sj::FirmwareLimits::kMaxAbsAngle_rad);
   EXPECT_EQ(sp::find_param(sp::param_id::kThetaMinRad)->min, -sj::FirmwareLimits::kMaxAbsAngle_rad);
   EXPECT_EQ(sp::find_param(sp::param_id::kCommandTimeoutS)->max, sj::FirmwareLimits::kMaxCommandTimeout_s);
+}
+
+TEST(ProtocolJointConsistency, MpcStatusHasTheSolverNumbers) {
+  EXPECT_EQ(static_cast<int>(sp::MpcStatus::kSolved), static_cast<int>(mpc::SolveStatus::kSolved));
+  EXPECT_EQ(static_cast<int>(sp::MpcStatus::kIterationCap), static_cast<int>(mpc::SolveStatus::kIterationCap));
+  EXPECT_EQ(static_cast<int>(sp::MpcStatus::kNumericalTrouble),
+            static_cast<int>(mpc::SolveStatus::kNumericalTrouble));
+  EXPECT_EQ(static_cast<int>(sp::MpcStatus::kNotConfigured), static_cast<int>(mpc::SolveStatus::kNotConfigured));
 }

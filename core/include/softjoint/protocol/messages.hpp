@@ -40,12 +40,12 @@ enum class ArmAction : uint8_t {
 };
 inline constexpr uint8_t kArmActionCount = 3;
 
-// Outcome of the last MPC solve
+// Outcome of the last MPC solve (0..3 as control::mpc::SolveStatus; not_run: no MPC in this mode)
 enum class MpcStatus : uint8_t {
   kSolved = 0,
-  kMaxIterations = 1,
-  kInfeasible = 2,
-  kNumericalError = 3,
+  kIterationCap = 1,
+  kNumericalTrouble = 2,
+  kNotConfigured = 3,
   kNotRun = 4,
 };
 inline constexpr uint8_t kMpcStatusCount = 5;
@@ -96,13 +96,14 @@ enum class MessageKind : uint8_t {
   kVersionReply,
   kParamRequest,
   kParamResponse,
+  kOperatorHeartbeat,
   kValveCommand,
   kPressureSample,
   kImuAccel,
   kImuGyro,
   kLockstepTick,
 };
-inline constexpr uint8_t kMessageKindCount = 18;  // including kNone
+inline constexpr uint8_t kMessageKindCount = 19;  // including kNone
 
 // Joint alive, state and latched errors, every 100 ms. Bus system, sent by joint, every 100 ms.
 struct Heartbeat {
@@ -209,6 +210,13 @@ struct ParamResponse {
   float value = 0.0f;  // -1000000000.0..1000000000.0
 };
 
+// Operator alive: resets the armed joint's command timeout like any accepted command. Bus system, sent by operator, every 100 ms.
+struct OperatorHeartbeat {
+  static constexpr uint8_t kCommand = 0x0D;
+  static constexpr MessageKind kKind = MessageKind::kOperatorHeartbeat;
+  uint8_t counter = 0;  // 0..255, wraps at 256
+};
+
 // Spool valve commands u in [-1, 1] (+ fills, - vents); float32 so lockstep runs stay bit-exact. Bus plant, sent by controller.
 struct ValveCommand {
   static constexpr uint8_t kCommand = 0x10;
@@ -272,6 +280,8 @@ EncodeStatus encode(uint8_t node, const ParamRequest& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, ParamRequest* out);
 EncodeStatus encode(uint8_t node, const ParamResponse& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, ParamResponse* out);
+EncodeStatus encode(uint8_t node, const OperatorHeartbeat& message, CanFrame* out);
+DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, OperatorHeartbeat* out);
 EncodeStatus encode(uint8_t node, const ValveCommand& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, ValveCommand* out);
 EncodeStatus encode(uint8_t node, const PressureSample& message, CanFrame* out);
@@ -299,6 +309,7 @@ struct Message {
   VersionReply version_reply;
   ParamRequest param_request;
   ParamResponse param_response;
+  OperatorHeartbeat operator_heartbeat;
   ValveCommand valve_command;
   PressureSample pressure_sample;
   ImuAccel imu_accel;
