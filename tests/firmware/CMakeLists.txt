@@ -4,6 +4,7 @@
 #   firmware_no_heap.<image>            link check: no malloc/new/throw in the image (issue 2, fixed-memory proof)
 #   firmware_no_heap_catches_malloc     the same check must reject fw_bad_malloc
 #   firmware_selfcheck_matches_host     fw_selfcheck in QEMU prints the host's numbers within tolerance
+#   firmware_stm32f405_selfcheck_matches_host  the same on the stm32f405 image in QEMU netduinoplus2
 #   firmware_selfcheck_comparator       the comparator rejects perturbed output
 #   firmware_icount_counts_loops        the instruction counter against loops of known length
 #   firmware_fault_reports_and_exits    a HardFault is reported and ends the run with status 131
@@ -28,7 +29,7 @@ softjoint_add_unit_test(NAME test_fw_text_format
   SOURCES text_format_test.cpp ${PROJECT_SOURCE_DIR}/firmware/common/src/text_format.cpp)
 target_include_directories(test_fw_text_format PRIVATE ${PROJECT_SOURCE_DIR}/firmware/common/include)
 
-foreach(image fw_selfcheck fw_icount_check fw_fault_check fw_stm32f405_core)
+foreach(image fw_selfcheck fw_icount_check fw_fault_check fw_stm32f405_core fw_stm32f405_selfcheck)
   add_test(NAME firmware_no_heap.${image}
            COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.py ${images}/${image}.elf
                    --nm ${SOFTJOINT_ARM_NM})
@@ -39,6 +40,10 @@ add_test(NAME firmware_no_heap_catches_malloc
 add_test(NAME firmware_selfcheck_matches_host
          COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_selfcheck.py
                  --host $<TARGET_FILE:softjoint_selfcheck_host> --image ${images}/fw_selfcheck.elf --timeout 120)
+add_test(NAME firmware_stm32f405_selfcheck_matches_host
+         COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_selfcheck.py
+                 --host $<TARGET_FILE:softjoint_selfcheck_host> --image ${images}/fw_stm32f405_selfcheck.elf
+                 --machine netduinoplus2 --timeout 120)
 add_test(NAME firmware_selfcheck_comparator
          COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_selfcheck.py
                  --self-test $<TARGET_FILE:softjoint_selfcheck_host>)
@@ -50,7 +55,7 @@ add_test(NAME firmware_fault_reports_and_exits
                  --expect-regex "FAULT HardFault")
 set_tests_properties(
   firmware_no_heap.fw_selfcheck firmware_no_heap.fw_icount_check firmware_no_heap.fw_fault_check
-  firmware_no_heap.fw_stm32f405_core
-  firmware_no_heap_catches_malloc firmware_selfcheck_matches_host firmware_selfcheck_comparator
+  firmware_no_heap.fw_stm32f405_core firmware_no_heap.fw_stm32f405_selfcheck
+  firmware_no_heap_catches_malloc firmware_selfcheck_matches_host firmware_stm32f405_selfcheck_matches_host firmware_selfcheck_comparator
   firmware_icount_counts_loops firmware_fault_reports_and_exits
   PROPERTIES LABELS firmware TIMEOUT 180)

@@ -1,11 +1,11 @@
 #!/usr/bin/python3
 """The numeric half of the fixed-memory proof: the Cortex-M4F image prints what the host computes.
 
-    compare_selfcheck.py --host HOST_EXE --image IMAGE.elf [--timeout S]
+    compare_selfcheck.py --host HOST_EXE --image IMAGE.elf [--timeout S] [--machine mps2-an386|netduinoplus2]
     compare_selfcheck.py --self-test HOST_EXE
 
-Runs the host executable (softjoint_selfcheck_host) and the firmware image (fw_selfcheck, in QEMU through
-tools/qemu/run_image.py), both built from tests/firmware/selfcheck/core_selfcheck.cpp, and compares their
+Runs the host executable (softjoint_selfcheck_host) and a firmware image (fw_selfcheck on mps2-an386, or
+fw_stm32f405_selfcheck on netduinoplus2, an STM32F405 machine; in QEMU through tools/qemu/run_image.py), both built from tests/firmware/selfcheck/core_selfcheck.cpp, and compares their
 "<label> <number>" lines between "selfcheck begin" and "selfcheck end":
   * the labels must be the same, in the same order, and there must be at least one;
   * integers (status codes, flags, counts) must be equal;
@@ -129,6 +129,7 @@ def main():
     parser.add_argument("--host")
     parser.add_argument("--image")
     parser.add_argument("--timeout", type=float, default=120.0)
+    parser.add_argument("--machine", default="mps2-an386", help="QEMU machine (netduinoplus2: the stm32f405 image)")
     parser.add_argument("--self-test", metavar="HOST_EXE")
     args = parser.parse_args()
     if args.self_test:
@@ -140,7 +141,7 @@ def main():
         return 2
 
     host_text = run_host(args.host)
-    status, fw_text = run_image.run(args.image, args.timeout)
+    status, fw_text = run_image.run(args.image, args.timeout, args.machine)
     sys.stdout.write(fw_text)
     if status != 0:
         print(f"compare_selfcheck: the image exited with {status} (None: timed out after {args.timeout} s)",

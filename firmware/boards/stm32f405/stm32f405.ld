@@ -1,27 +1,11 @@
-/* STM32F405xG (RM0090, DS8626): 1 MiB flash, 128 KiB SRAM (SRAM1 112 KiB + SRAM2 16 KiB, contiguous), 64 KiB CCM
- * data RAM (CPU only: no DMA, no execution). The stack goes to CCM: it is never a DMA target, and keeping it out of
- * SRAM leaves SRAM to the DMA buffers (ADC samples, CAN). */
-ENTRY(Reset_Handler)
-
-MEMORY
-{
-  FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
-  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
-  CCM   (rw)  : ORIGIN = 0x10000000, LENGTH = 64K
-}
-
-/* Issue 6 budget: static RAM + stack <= 32 KiB. An image may override with -Wl,--defsym=__stack_size=<bytes>. */
-__stack_size = DEFINED(__stack_size) ? __stack_size : 0x2000;
-
+/* The stm32f405 board. The stack and the fault record go to CCM: the stack is never a DMA target, and keeping it
+ * out of SRAM leaves SRAM to the DMA buffers (ADC samples, CAN). */
+INCLUDE stm32f405_memory.ld
 REGION_ALIAS("STACK_RAM", CCM);
-
 INCLUDE softjoint_cortex_m_sections.ld
 
 SECTIONS
 {
   /* Survives a reset (not zeroed): the fault record the next boot reports. */
-  .noinit (NOLOAD) : ALIGN(4)
-  {
-    *(.noinit .noinit.*)
-  } > CCM
+  .noinit (NOLOAD) : ALIGN(4) { *(.noinit .noinit.*) } > CCM
 }

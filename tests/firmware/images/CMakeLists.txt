@@ -4,6 +4,7 @@
 #   fw_icount_check   loops of known instruction count against the instruction counter
 #   fw_fault_check    executes an undefined instruction: proves faults end the run with a nonzero status
 #   fw_stm32f405_core the whole core on the stm32f405 board (size, heap check)
+#   fw_stm32f405_selfcheck  the self-check on the stm32f405 code, linked for QEMU netduinoplus2 (no CCM there)
 set(selfcheck_dir ${CMAKE_CURRENT_SOURCE_DIR}/../selfcheck)
 softjoint_add_firmware_image(NAME fw_selfcheck BOARD mps2_an386
   SOURCES ${selfcheck_dir}/core_selfcheck.cpp ${selfcheck_dir}/firmware_main.cpp
@@ -15,4 +16,7 @@ softjoint_add_firmware_image(NAME fw_fault_check BOARD mps2_an386 SOURCES fault_
 # The real board: the whole core in the stm32f405 image (size report and heap link check; no emulator run).
 softjoint_add_firmware_image(NAME fw_stm32f405_core BOARD stm32f405
   SOURCES ${selfcheck_dir}/core_selfcheck.cpp stm32f405_core_main.cpp
+  LIBS softjoint_core)
+softjoint_add_firmware_image(NAME fw_stm32f405_selfcheck BOARD stm32f405_qemu
+  SOURCES ${selfcheck_dir}/core_selfcheck.cpp stm32f405_qemu_main.cpp
   LIBS softjoint_core)

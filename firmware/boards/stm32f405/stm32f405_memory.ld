@@ -1,0 +1,13 @@
+/* STM32F405xG (RM0090, DS8626): 1 MiB flash, 128 KiB SRAM (SRAM1 112 KiB + SRAM2 16 KiB, contiguous), 64 KiB CCM
+ * data RAM (CPU only: no DMA, no execution). Shared by stm32f405.ld (the board) and stm32f405_qemu.ld. */
+ENTRY(Reset_Handler)
+
+MEMORY
+{
+  FLASH (rx)  : ORIGIN = 0x08000000, LENGTH = 1024K
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 128K
+  CCM   (rw)  : ORIGIN = 0x10000000, LENGTH = 64K
+}
+
+/* Issue 6 budget: static RAM + stack <= 32 KiB. An image may override with -Wl,--defsym=__stack_size=<bytes>. */
+__stack_size = DEFINED(__stack_size) ? __stack_size : 0x2000;
