@@ -20,3 +20,5 @@ softjoint_add_firmware_image(NAME fw_stm32f405_core BOARD stm32f405
 softjoint_add_firmware_image(NAME fw_stm32f405_selfcheck BOARD stm32f405_qemu
   SOURCES ${selfcheck_dir}/core_selfcheck.cpp stm32f405_qemu_main.cpp
   LIBS softjoint_core)
+# Benchmark (not a test): instructions per call of the core's per-tick pieces; see core_icount.cpp.
+softjoint_add_firmware_image(NAME fw_core_icount BOARD mps2_an386 SOURCES core_icount.cpp LIBS softjoint_core)
