@@ -8,6 +8,7 @@ ip link set lo up
 for ifname in vcan0 vcan1; do
   if ! ip link add "$ifname" type vcan || ! ip link set "$ifname" up; then
     echo "guest: could not bring up $ifname" >&2
+    : >"$run/setup_failed"
     echo 125 >"$run/rc"
     exit 1
   fi

@@ -4,7 +4,8 @@
 # CMD's stdout and stderr stream through live; the exit status is CMD's (124 on timeout, like timeout(1));
 # 125 means the VM itself failed, with its console log on stderr. TIMEOUT_S 0 means none.
 # Tunables: SOFTJOINT_VCAN_KERNEL (a vmlinuz), SOFTJOINT_VCAN_MEM_MB (1024), SOFTJOINT_VCAN_SMP (2),
-# SOFTJOINT_VCAN_KEEP=1 keeps the run directory (console and guest logs) for debugging.
+# SOFTJOINT_VCAN_CPU (max), SOFTJOINT_VCAN_ACCEL (tcg), SOFTJOINT_VCAN_KEEP=1 keeps the run directory (console
+# and guest logs), SOFTJOINT_VCAN_VERBOSE=1 prints the guest's log (boot and command times, in guest uptime s).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -75,14 +76,15 @@ cp "$here/guest.sh" "$run/guest.sh"
 security_model=none
 [ "$(id -u)" = 0 ] && security_model=passthrough
 smp="${SOFTJOINT_VCAN_SMP:-2}"
-accel=tcg
-[ "$smp" -gt 1 ] && accel=tcg,thread=multi
-# KVM is not used on purpose: on the machines this was made on a KVM guest hangs; TCG is slow but sure.
+# TCG by default, on purpose: where this was made, a KVM guest hangs. TCG is sure but runs guest code roughly
+# 10-20x slower than the host. SOFTJOINT_VCAN_ACCEL=kvm opts in on machines where KVM works.
+accel="${SOFTJOINT_VCAN_ACCEL:-tcg}"
+[ "$accel" = tcg ] && [ "$smp" -gt 1 ] && accel=tcg,thread=multi
 qemu_args=(
-  -accel "$accel" -M pc -cpu max -smp "$smp" -m "${SOFTJOINT_VCAN_MEM_MB:-1024}"
+  -accel "$accel" -M pc -cpu "${SOFTJOINT_VCAN_CPU:-max}" -smp "$smp" -m "${SOFTJOINT_VCAN_MEM_MB:-1024}"
   -nodefaults -no-user-config -display none -no-reboot
   -kernel "$boot_image" -initrd "$initrd"
-  -append "console=ttyS0 quiet loglevel=0 panic=-1 mitigations=off softjoint.run=$run"
+  -append "console=ttyS0 quiet loglevel=0 panic=-1 mitigations=off softjoint.run=$run softjoint.cache=${SOFTJOINT_VCAN_9P_CACHE:-mmap}"
   -serial "file:$run/console.log"
   -fsdev "local,id=hostroot,path=/,security_model=$security_model,multidevs=remap"
   -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot
@@ -125,5 +127,5 @@ if [ ! -s "$run/rc" ]; then
   exit 125
 fi
 rc="$(cat "$run/rc")"
-if [ "${SOFTJOINT_VCAN_VERBOSE:-0}" = 1 ]; then cat "$run/guest.log" >&2; fi
+if [ "${SOFTJOINT_VCAN_VERBOSE:-0}" = 1 ] || [ -e "$run/setup_failed" ]; then cat "$run/guest.log" >&2; fi
 exit "$rc"
