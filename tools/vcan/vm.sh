@@ -25,7 +25,11 @@ fi
 [ -r "$kernel" ] || fail "$kernel is not readable by $(id -un)"
 kver="${kernel##*/vmlinuz-}"
 cache="$root/build/vcan"
-mkdir -p "$cache"
+# A read-only checkout still works: the cache then goes to the user's cache directory.
+if ! mkdir -p "$cache" 2>/dev/null || [ ! -w "$cache" ]; then
+  cache="${XDG_CACHE_HOME:-$HOME/.cache}/softjoint-vcan"
+  mkdir -p "$cache" || fail "no writable cache directory for the VM images"
+fi
 initrd="$("$here/initramfs.sh" "$kver" "$cache")" || fail "building the initramfs failed"
 # Boot the uncompressed kernel through PVH when possible: saves the ~2.5 s the decompressor takes in TCG.
 boot_image="$cache/vmlinux-$kver-$(stat -c %s-%Y "$kernel")"
