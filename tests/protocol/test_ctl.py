@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""The operator CLI (tools/ctl) against a fake joint on python-can's virtual bus, in one process.
+"""The operator CLI (tools/ctl) against a fake joint on python-can's virtual bus, in one process (or, with
+--interface socketcan --channel vcan0, over SocketCAN: two sockets on one vcan).
 
 The fake joint answers as the protocol says a joint must: heartbeats, arm/disarm, mode, setpoints, parameter get/set
 with the table's limits and the armed rule, the version query, and telemetry. It is deliberately small; it checks
@@ -32,10 +33,10 @@ NODE = 5
 
 
 class FakeJoint(threading.Thread):
-    def __init__(self, channel, protocol, period_s=0.02):
+    def __init__(self, interface, channel, protocol, period_s=0.02):
         super().__init__(daemon=True)
         self.p = protocol
-        self.bus = can.Bus(interface="virtual", channel=channel)
+        self.bus = can.Bus(interface=interface, channel=channel)
         self.period_s = period_s
         self.stop_event = threading.Event()
         self.state = "idle"
@@ -111,8 +112,9 @@ class FakeJoint(threading.Thread):
 class CtlTest(unittest.TestCase):
     def setUp(self):
         self.p = Protocol()
-        self.channel = f"ctl_test_{id(self)}"
-        self.joint = FakeJoint(self.channel, self.p)
+        self.interface = ARGS.interface
+        self.channel = ARGS.channel or f"ctl_test_{id(self)}"  # virtual: a fresh bus per test
+        self.joint = FakeJoint(self.interface, self.channel, self.p)
         self.joint.start()
         self.tmp = tempfile.TemporaryDirectory()
 
@@ -125,7 +127,7 @@ class CtlTest(unittest.TestCase):
         out = io.StringIO()
         err = io.StringIO()
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            rc = ctl.main(["--interface", "virtual", "--channel", self.channel, "--node", str(NODE), *argv])
+            rc = ctl.main(["--interface", self.interface, "--channel", self.channel, "--node", str(NODE), *argv])
         return rc, out.getvalue(), err.getvalue()
 
     def test_arm_set_angle_and_disarm(self):
@@ -220,7 +222,7 @@ class CtlTest(unittest.TestCase):
     def _ctl_timeout(self, *argv):
         out, err = io.StringIO(), io.StringIO()
         with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
-            rc = ctl.main(["--interface", "virtual", "--channel", self.channel, "--node", str(NODE),
+            rc = ctl.main(["--interface", self.interface, "--channel", self.channel, "--node", str(NODE),
                            "--timeout", "0.2", *argv])
         return rc, out.getvalue(), err.getvalue()
 
@@ -309,6 +311,8 @@ def main():
     global ARGS
     ap = argparse.ArgumentParser()
     ap.add_argument("--tool", help="path to softjoint_frame_text")
+    ap.add_argument("--interface", default="virtual", help="python-can interface for the CLI and the fake joint")
+    ap.add_argument("--channel", default=None, help="e.g. vcan0 with --interface socketcan")
     ARGS, rest = ap.parse_known_args()
     unittest.main(argv=[sys.argv[0]] + rest, verbosity=2)
 
