@@ -1,0 +1,102 @@
+#pragma once
+// Extended Kalman filter for the joint angle with the joint model in the prediction.
+//
+// State x = [theta (rad), thetadot (rad/s), gyro bias (rad/s)]  (JointIndex below).
+// Process model (continuous time):
+//   thetadot' = thetaddot = a_theta theta + a_thetadot thetadot + drive + w,   w white, density q_a
+//   bias'     = w_b,                                                          w_b white, density q_b
+// a_theta and a_thetadot are the model's A-row coefficients (params); drive is the state-independent part of
+// the model's thetaddot, passed in every step (see model_coupling.hpp: for the paper's model a_theta = 0,
+// a_thetadot = -K_d/I and drive = K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) / I). With everything zero
+// the filter is a constant-velocity filter, still correct, just less informed during fast motion.
+// Measurements, in this order every step:
+//   gyro:          z = thetadot + bias + v_g
+//   accelerometer: z = atan2(-f_x, f_y) (imu_sample.hpp) against the prediction
+//                  h(x) = atan2(g sin theta - r thetaddot(x), g cos theta - r thetadot^2),
+//                  i.e. the link acceleration predicted from the filter's own state and the model is removed
+//                  before comparing with theta; the Jacobian of h carries the dependence on thetadot.
+//                  Its variance is the accelerometer noise plus the link acceleration the model may miss:
+//                  sigma_e^2 = unmodelled_accel^2
+//                            + (unmodelled_accel_fraction * (|a_theta theta + drive| + |a_thetadot thetadot|))^2:
+//                  a relative error in the model's coefficients scales its terms, which nearly cancel in slow
+//                  motion, so the net thetaddot would understate it.
+// Updates are scalar and sequential, in Joseph form and symmetrized, so no matrix is ever inverted.
+//
+// Fixed-size Eigen only, no heap; time is an argument. Instantiated for float (firmware) and double.
+
+#include <Eigen/Core>
+#include <cstdint>
+
+#include "softjoint/estimation/filter_common.hpp"
+#include "softjoint/estimation/imu_sample.hpp"
+
+namespace softjoint::estimation {
+
+enum JointIndex : int { kJointTheta = 0, kJointThetaDot = 1, kJointBias = 2 };
+inline constexpr int kJointStates = 3;
+
+template <typename Scalar>
+struct JointFilterParams {
+  ImuNoiseParams<Scalar> noise;
+  SampleGates<Scalar> gates;
+  // White thetaddot disturbance: what the joint model does not predict (torque errors, hysteresis, friction).
+  Scalar accel_process_noise_rad_per_s2_per_sqrt_Hz = Scalar(2);
+  // Per-sample link acceleration the model misses, as seen by the accelerometer (standard deviations).
+  Scalar unmodelled_accel_rad_per_s2 = Scalar(1);
+  // Relative error of the model's terms, dimensionless: of |a_theta theta + drive| + |a_thetadot thetadot|.
+  Scalar unmodelled_accel_fraction = Scalar(0.1);
+  // IMU distance from the joint axis (PLANT.md: 0.3 m).
+  Scalar lever_arm_m = Scalar(0.3);
+  // The model's thetaddot row: d thetaddot / d theta (1/s^2) and d thetaddot / d thetadot (1/s).
+  Scalar accel_from_theta_per_s2 = Scalar(0);
+  Scalar accel_from_thetadot_per_s = Scalar(0);
+  // Initial standard deviations (reset()).
+  Scalar initial_theta_sigma_rad = Scalar(0.5);
+  Scalar initial_thetadot_sigma_rad_per_s = Scalar(1);
+  Scalar initial_bias_sigma_rad_per_s = Scalar(0.1);  // 5.7 deg/s: PLANT.md's bias "up to a few deg/s"
+};
+
+template <typename Scalar>
+FilterParamsStatus validate(const JointFilterParams<Scalar>& params);
+
+template <typename Scalar>
+struct JointFilterState {
+  Eigen::Matrix<Scalar, kJointStates, 1> x;            // [theta, thetadot, bias]
+  Eigen::Matrix<Scalar, kJointStates, kJointStates> P;  // covariance, symmetric positive definite
+  RejectionCounters rejected;
+};
+
+template <typename Scalar>
+struct JointFilterInput {
+  ImuSample imu;
+  Scalar drive_rad_per_s2 = Scalar(0);  // state-independent part of the model's thetaddot
+};
+
+template <typename Scalar>
+struct JointFilterOutput {
+  Scalar theta_rad;
+  Scalar thetadot_rad_per_s;
+  Scalar gyro_bias_rad_per_s;
+  Scalar theta_sigma_rad;  // sqrt(P(theta, theta)) after the step
+  std::uint16_t flags;     // StepFlag bits
+};
+
+// A filter state at the given estimate with the params' initial covariance and zeroed counters.
+template <typename Scalar>
+JointFilterState<Scalar> joint_filter_reset(const JointFilterParams<Scalar>& params, Scalar theta_rad,
+                                            Scalar thetadot_rad_per_s = Scalar(0),
+                                            Scalar gyro_bias_rad_per_s = Scalar(0));
+
+// Time update only (no IMU sample arrived): propagates x and P over dt_s. Returns false, changing nothing, if
+// dt_s or drive is not acceptable. params must have passed validate().
+template <typename Scalar>
+bool joint_filter_predict(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
+                          Scalar drive_rad_per_s2, Scalar dt_s);
+
+// One full step: predict over dt_s, then the gyro and accelerometer updates, each skipped (and counted) if the
+// sample is non-finite, implausible or beyond the innovation gate. params must have passed validate().
+template <typename Scalar>
+JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
+                                            const JointFilterInput<Scalar>& input, Scalar dt_s);
+
+}  // namespace softjoint::estimation

@@ -1,0 +1,252 @@
+#include "softjoint/estimation/joint_filter.hpp"
+
+#include <cmath>
+
+#include "scalar_update.hpp"
+
+namespace softjoint::estimation {
+namespace {
+
+template <typename Scalar>
+using Vec3 = Eigen::Matrix<Scalar, kJointStates, 1>;
+template <typename Scalar>
+using Mat3 = Eigen::Matrix<Scalar, kJointStates, kJointStates>;
+template <typename Scalar>
+using G3 = detail::Gaussian<Scalar, kJointStates>;
+
+template <typename Scalar>
+Mat3<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
+  Mat3<Scalar> P = Mat3<Scalar>::Zero();
+  P(kJointTheta, kJointTheta) = p.initial_theta_sigma_rad * p.initial_theta_sigma_rad;
+  P(kJointThetaDot, kJointThetaDot) = p.initial_thetadot_sigma_rad_per_s * p.initial_thetadot_sigma_rad_per_s;
+  P(kJointBias, kJointBias) = p.initial_bias_sigma_rad_per_s * p.initial_bias_sigma_rad_per_s;
+  return P;
+}
+
+// The model's thetaddot at the state x (without the process noise).
+template <typename Scalar>
+Scalar model_accel(const JointFilterParams<Scalar>& p, const G3<Scalar>& g, Scalar drive) {
+  return p.accel_from_theta_per_s2 * g.x[kJointTheta] + p.accel_from_thetadot_per_s * g.x[kJointThetaDot] + drive;
+}
+
+// x' = A x + [0; 1] drive on [theta, thetadot], A = [[0, 1], [a0, a1]], discretized by exp(A dt) to second
+// order: F2 = I + A dt + A^2 dt^2/2 with A^2 = [[a0, a1], [a0 a1, a0 + a1^2]], G = (I dt + A dt^2/2) [0; 1].
+// The neglected third-order term is (rho dt)^3 / 6 with rho dt <= 0.5 (validate), far below the noise at 1 kHz.
+// Q is the white-acceleration model's exact covariance for A = [[0, 1], [0, 0]]; the coupling through
+// a0, a1 changes it only at order dt^2 relative.
+template <typename Scalar>
+void predict_in_place(G3<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
+  const Scalar a0 = p.accel_from_theta_per_s2;
+  const Scalar a1 = p.accel_from_thetadot_per_s;
+  const Scalar h2 = Scalar(0.5) * dt * dt;
+  const Scalar F[3][3] = {{Scalar(1) + a0 * h2, dt + a1 * h2, Scalar(0)},
+                          {a0 * dt + a0 * a1 * h2, Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2, Scalar(0)},
+                          {Scalar(0), Scalar(0), Scalar(1)}};
+  const Scalar G[2] = {h2, dt + a1 * h2};
+  const Scalar theta = g.x[kJointTheta];
+  const Scalar rate = g.x[kJointThetaDot];
+  g.x[kJointTheta] = F[0][0] * theta + F[0][1] * rate + G[0] * drive;
+  g.x[kJointThetaDot] = F[1][0] * theta + F[1][1] * rate + G[1] * drive;
+
+  const Scalar qa = p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
+  const Scalar qb = p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s * p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s;
+  const Scalar Q[3][3] = {{qa * dt * dt * dt / Scalar(3), qa * h2, Scalar(0)},
+                          {qa * h2, qa * dt, Scalar(0)},
+                          {Scalar(0), Scalar(0), qb * dt}};
+  detail::propagate(g.P, F, Q);
+}
+
+template <typename Scalar>
+bool inputs_acceptable(const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
+  return detail::step_acceptable(dt, p.gates.max_step_s) && std::isfinite(drive);
+}
+
+// Gyro: z = thetadot + bias.
+template <typename Scalar>
+std::uint16_t gyro_update(G3<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
+                          float gyro_raw, Scalar dt) {
+  const Scalar z = static_cast<Scalar>(gyro_raw);
+  if (!std::isfinite(z)) {
+    ++rejected.gyro_non_finite;
+    return kGyroNonFinite;
+  }
+  if (std::abs(z) > p.gates.gyro_limit_rad_per_s) {
+    ++rejected.gyro_out_of_range;
+    return kGyroOutOfRange;
+  }
+  const Scalar H[3] = {Scalar(0), Scalar(1), Scalar(1)};
+  const Scalar nu = z - g.x[kJointThetaDot] - g.x[kJointBias];
+  const Scalar r = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz * p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / dt;
+  switch (detail::scalar_update(g, H, nu, r, p.gates.innovation_gate_chi2)) {
+    case detail::UpdateResult::kApplied: return kGyroUsed;
+    case detail::UpdateResult::kGated: ++rejected.gyro_gated; return kGyroGated;
+    case detail::UpdateResult::kDegenerate: return 0;  // P is broken; the health check repairs it
+  }
+  return 0;
+}
+
+// Accelerometer angle against h(x) = atan2(g sin theta - r thetaddot(x), g cos theta - r thetadot^2).
+template <typename Scalar>
+std::uint16_t accel_update(G3<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
+                           const ImuSample& imu, Scalar drive, Scalar dt) {
+  const Scalar fx = static_cast<Scalar>(imu.accel_x_m_per_s2);
+  const Scalar fy = static_cast<Scalar>(imu.accel_y_m_per_s2);
+  if (!std::isfinite(fx) || !std::isfinite(fy)) {
+    ++rejected.accel_non_finite;
+    return kAccelNonFinite;
+  }
+  const Scalar grav = p.gates.gravity_m_per_s2;
+  const Scalar r = p.lever_arm_m;
+  const Scalar theta = g.x[kJointTheta];
+  const Scalar thetadot = g.x[kJointThetaDot];
+  const Scalar accel = model_accel(p, g, drive);
+  // With the predicted link acceleration removed, what is left must be gravity.
+  const Scalar gx = fx - r * accel;
+  const Scalar gy = fy + r * thetadot * thetadot;
+  if (std::abs(std::sqrt(gx * gx + gy * gy) - grav) > p.gates.accel_norm_tolerance_m_per_s2) {
+    ++rejected.accel_norm_out_of_range;
+    return kAccelNormOutOfRange;
+  }
+  const Scalar sin_t = std::sin(theta);
+  const Scalar cos_t = std::cos(theta);
+  const Scalar u = grav * sin_t - r * accel;               // -f_x predicted
+  const Scalar v = grav * cos_t - r * thetadot * thetadot;  // f_y predicted
+  const Scalar n2 = u * u + v * v;
+  if (!(n2 > Scalar(0.25) * grav * grav)) {  // the predicted specific force is too small to carry an angle
+    ++rejected.accel_norm_out_of_range;
+    return kAccelNormOutOfRange;
+  }
+  // d atan2(u, v) = (v du - u dv) / (u^2 + v^2)
+  const Scalar H[3] = {(v * (grav * cos_t - r * p.accel_from_theta_per_s2) + u * grav * sin_t) / n2,
+                       (-v * r * p.accel_from_thetadot_per_s + Scalar(2) * u * r * thetadot) / n2, Scalar(0)};
+  const Scalar nu = detail::wrap_angle(accel_angle_rad(fx, fy) - std::atan2(u, v));
+  // Isotropic accelerometer noise sigma_f turns into sigma_f / |f| of angle; an unmodelled tangential
+  // acceleration e moves -f_x by r e, and the angle by v r e / |f|^2.
+  const Scalar sigma_f2 = p.noise.accel_noise_m_per_s2_per_sqrt_Hz * p.noise.accel_noise_m_per_s2_per_sqrt_Hz / dt;
+  // A relative error in the model's coefficients scales its two terms, which nearly cancel in quasi-static
+  // motion; so the error scales with their magnitudes, not with the (small) net acceleration.
+  const Scalar e_prop = p.unmodelled_accel_fraction *
+                        (std::abs(accel - p.accel_from_thetadot_per_s * thetadot) +
+                         std::abs(p.accel_from_thetadot_per_s * thetadot));
+  const Scalar sigma_e2 = p.unmodelled_accel_rad_per_s2 * p.unmodelled_accel_rad_per_s2 + e_prop * e_prop;
+  const Scalar lever = r * v / n2;
+  const Scalar var = sigma_f2 / n2 + lever * lever * sigma_e2;
+  switch (detail::scalar_update(g, H, nu, var, p.gates.innovation_gate_chi2)) {
+    case detail::UpdateResult::kApplied: return kAccelUsed;
+    case detail::UpdateResult::kGated: ++rejected.accel_gated; return kAccelGated;
+    case detail::UpdateResult::kDegenerate: return 0;
+  }
+  return 0;
+}
+
+template <typename Scalar>
+JointFilterOutput<Scalar> output_of(const JointFilterState<Scalar>& s, std::uint16_t flags) {
+  JointFilterOutput<Scalar> out;
+  out.theta_rad = s.x(kJointTheta);
+  out.thetadot_rad_per_s = s.x(kJointThetaDot);
+  out.gyro_bias_rad_per_s = s.x(kJointBias);
+  out.theta_sigma_rad = std::sqrt(s.P(kJointTheta, kJointTheta));
+  out.flags = flags;
+  return out;
+}
+
+// Stores g into the state if it is healthy; otherwise falls back to the estimate before the step (zero if that
+// was corrupt too) with the initial covariance. Returns whether a repair was needed.
+template <typename Scalar>
+bool commit(JointFilterState<Scalar>& s, const JointFilterParams<Scalar>& p, const G3<Scalar>& g) {
+  if (detail::healthy(g)) {
+    detail::store(g, s.x, s.P);
+    return false;
+  }
+  if (!s.x.allFinite()) s.x.setZero();
+  s.P = initial_covariance(p);
+  ++s.rejected.covariance_repairs;
+  return true;
+}
+
+}  // namespace
+
+template <typename Scalar>
+FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
+  FilterParamsStatus status = validate(p.noise);
+  if (status != FilterParamsStatus::kOk) return status;
+  status = validate(p.gates);
+  if (status != FilterParamsStatus::kOk) return status;
+  const Scalar values[] = {p.accel_process_noise_rad_per_s2_per_sqrt_Hz,
+                           p.unmodelled_accel_rad_per_s2,
+                           p.unmodelled_accel_fraction,
+                           p.lever_arm_m,
+                           p.accel_from_theta_per_s2,
+                           p.accel_from_thetadot_per_s,
+                           p.initial_theta_sigma_rad,
+                           p.initial_thetadot_sigma_rad_per_s,
+                           p.initial_bias_sigma_rad_per_s};
+  for (Scalar v : values) {
+    if (!std::isfinite(v)) return FilterParamsStatus::kNonFinite;
+  }
+  if (p.accel_process_noise_rad_per_s2_per_sqrt_Hz < Scalar(0) || p.unmodelled_accel_rad_per_s2 < Scalar(0) ||
+      p.unmodelled_accel_fraction < Scalar(0)) {
+    return FilterParamsStatus::kNegativeProcessNoise;
+  }
+  if (p.lever_arm_m < Scalar(0)) return FilterParamsStatus::kNegativeLeverArm;
+  if (!(p.initial_theta_sigma_rad > Scalar(0)) || !(p.initial_thetadot_sigma_rad_per_s > Scalar(0)) ||
+      !(p.initial_bias_sigma_rad_per_s > Scalar(0))) {
+    return FilterParamsStatus::kNonPositiveInitialSigma;
+  }
+  // sqrt|a_theta| + |a_thetadot| bounds the magnitude of the eigenvalues of [[0, 1], [a_theta, a_thetadot]].
+  const Scalar rho = std::sqrt(std::abs(p.accel_from_theta_per_s2)) + std::abs(p.accel_from_thetadot_per_s);
+  if (rho * p.gates.max_step_s > Scalar(0.5)) return FilterParamsStatus::kStepTooLongForModel;
+  return FilterParamsStatus::kOk;
+}
+
+template <typename Scalar>
+JointFilterState<Scalar> joint_filter_reset(const JointFilterParams<Scalar>& params, Scalar theta_rad,
+                                            Scalar thetadot_rad_per_s, Scalar gyro_bias_rad_per_s) {
+  JointFilterState<Scalar> s;
+  s.x << theta_rad, thetadot_rad_per_s, gyro_bias_rad_per_s;
+  s.P = initial_covariance(params);
+  s.rejected = RejectionCounters{};
+  return s;
+}
+
+template <typename Scalar>
+bool joint_filter_predict(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
+                          Scalar drive_rad_per_s2, Scalar dt_s) {
+  if (!inputs_acceptable(params, drive_rad_per_s2, dt_s)) {
+    ++state.rejected.bad_step;
+    return false;
+  }
+  G3<Scalar> g = detail::load(state.x, state.P);
+  predict_in_place(g, params, drive_rad_per_s2, dt_s);
+  commit(state, params, g);
+  return true;
+}
+
+template <typename Scalar>
+JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
+                                            const JointFilterInput<Scalar>& input, Scalar dt_s) {
+  const Scalar drive = input.drive_rad_per_s2;
+  if (!inputs_acceptable(params, drive, dt_s)) {
+    ++state.rejected.bad_step;
+    return output_of(state, kStepSkipped);
+  }
+  G3<Scalar> g = detail::load(state.x, state.P);
+  predict_in_place(g, params, drive, dt_s);
+  std::uint16_t flags = gyro_update(g, state.rejected, params, input.imu.gyro_z_rad_per_s, dt_s);
+  flags = static_cast<std::uint16_t>(flags | accel_update(g, state.rejected, params, input.imu, drive, dt_s));
+  // Belt and braces: Joseph updates keep P definite, but a corrupted state handed in must not propagate.
+  if (commit(state, params, g)) flags = static_cast<std::uint16_t>(flags | kCovarianceRepaired);
+  return output_of(state, flags);
+}
+
+#define SOFTJOINT_INSTANTIATE_JOINT_FILTER(S)                                                                    \
+  template FilterParamsStatus validate(const JointFilterParams<S>&);                                            \
+  template JointFilterState<S> joint_filter_reset(const JointFilterParams<S>&, S, S, S);                        \
+  template bool joint_filter_predict(JointFilterState<S>&, const JointFilterParams<S>&, S, S);                  \
+  template JointFilterOutput<S> joint_filter_step(JointFilterState<S>&, const JointFilterParams<S>&,            \
+                                                  const JointFilterInput<S>&, S);
+SOFTJOINT_INSTANTIATE_JOINT_FILTER(float)
+SOFTJOINT_INSTANTIATE_JOINT_FILTER(double)
+#undef SOFTJOINT_INSTANTIATE_JOINT_FILTER
+
+}  // namespace softjoint::estimation
