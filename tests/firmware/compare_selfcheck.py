@@ -12,19 +12,23 @@ fw_stm32f405_selfcheck on netduinoplus2, an STM32F405 machine; in QEMU through t
   * real numbers must agree to |fw - host| <= RTOL * max(|fw|, |host|) + ATOL.
 
 Tolerance. Both sides run the same source with the same scalar types: the model's design-time functions in
-double, everything on the controller's hot path in float. The host is x86-64 (SSE2, Eigen vectorized, glibc
-libm), the firmware Cortex-M4F (VFPv4 single precision with fused multiply-add contraction, software double,
-newlib libm), so the results differ only by rounding: operation order, FMA, and the last ulp of libm functions.
-One float operation contributes at most half an ulp (6e-8 relative); the longest dependent chain in the check
-is a few hundred steps of a stable recursion, whose rounding errors add up to ~sqrt(N) ulp typically and N ulp
-at worst (500 steps: 3e-5). RTOL = 1e-4 covers that worst case with margin and is still far below anything an
-actual defect would produce (a wrong sign, a missed term, a truncation to integers, a different branch).
+double, everything on the controller's hot path (discrete model step, filters, PID, targets, MPC) in float. The
+host is x86-64 (SSE2, Eigen vectorized, glibc libm), the firmware Cortex-M4F (VFPv4 single precision with fused
+multiply-add contraction, software double, newlib libm), so the results differ only by rounding: operation order,
+FMA, and the last ulp of libm functions (sinf, atan2f, sqrtf). One float operation contributes at most half an
+ulp (6e-8 relative). Recursions carry it forward: 500 steps of the discrete model differ by 6e-6 relative, and a
+Kalman filter's covariance update (P - K S K^T, a subtraction of nearly equal terms) amplifies it further: after
+600 filter steps the two sides differ by 5e-5 relative. RTOL = 1e-3 keeps a factor of 20 over that for the
+algorithms still to be added (the MPC's iterative solver in float) and is still far below anything an actual
+defect produces (a wrong sign, a missed term, a truncation, a different branch: errors of order 1).
 ATOL = 1e-6 (in the internal units rad, rad/s, kPa, N m, s) is the floor for results that cancel to about zero,
-where a relative bound means nothing: 1e-6 rad is 6e-5 degrees. Integers get no tolerance at all.
+where a relative bound means nothing: 1e-6 rad is 6e-5 degrees. Integers (status codes, flags, rejection
+counts) get no tolerance at all, so the self-check must not print integers that depend on rounding (an
+iterative solver's iteration count can differ by one between the two sides; print its solution instead).
 The report states the largest relative and absolute differences seen.
 
 --self-test checks the comparator itself on the host output: an identical copy must pass, a copy with one number
-off by 1e-3 relative, one with a line missing and one with a changed integer must each fail.
+off by 10 * RTOL relative, one with a line missing and one with a changed integer must each fail.
 """
 import argparse
 import os
@@ -35,7 +39,7 @@ import sys
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "tools", "qemu"))
 import run_image  # noqa: E402
 
-RTOL = 1e-4
+RTOL = 1e-3
 ATOL = 1e-6
 INTEGER = re.compile(r"^[+-]?\d+$")
 
@@ -108,11 +112,11 @@ def self_test(exe):
     real = next(i for i, (_, t) in enumerate(host) if not INTEGER.match(t) and float(t) != 0.0)
     perturbed = list(host)
     label, token = perturbed[real]
-    perturbed[real] = (label, repr(float(token) * (1 + 1e-3)))
+    perturbed[real] = (label, repr(float(token) * (1 + 10 * RTOL)))
     integer = next(i for i, (_, t) in enumerate(host) if INTEGER.match(t))
     changed = list(host)
     changed[integer] = (changed[integer][0], str(int(changed[integer][1]) + 1))
-    for name, bad in (("a number off by 1e-3", perturbed), ("a missing line", host[:-1]),
+    for name, bad in (("a number off by 10 * RTOL", perturbed), ("a missing line", host[:-1]),
                       ("a changed integer", changed)):
         if not compare(host, bad)[0]:
             failures.append(f"{name} was accepted")
