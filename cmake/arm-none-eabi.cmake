@@ -19,7 +19,11 @@ set(CMAKE_ASM_FLAGS_INIT "${SOFTJOINT_CPU_FLAGS} -x assembler-with-cpp")
 set(CMAKE_EXE_LINKER_FLAGS_INIT "${SOFTJOINT_CPU_FLAGS} -Wl,--gc-sections -nostartfiles --specs=nano.specs --specs=nosys.specs")
 
 # Eigen's asserts would pull in fprintf (and with it malloc); the firmware build relies on tested host code.
-add_compile_definitions(NDEBUG EIGEN_NO_DEBUG)
+# Matrix products are coefficient-based at every size: from 20x20 up Eigen would use its cache-blocked GEMM,
+# whose workspace path links malloc even for fixed-size operands (the heap link check of tests/firmware rejects
+# that), and which gains nothing on a core without SIMD. Blocked decompositions (LLT/LU above 32x32, LU solves
+# with a matrix right-hand side, SelfAdjointEigenSolver) link malloc too; this define does not help there.
+add_compile_definitions(NDEBUG EIGEN_NO_DEBUG EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=1000000)
 
 set(CMAKE_FIND_ROOT_PATH_MODE_PROGRAM NEVER)
 set(CMAKE_FIND_ROOT_PATH_MODE_LIBRARY ONLY)
