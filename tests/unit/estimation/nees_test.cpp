@@ -1,0 +1,206 @@
+// Consistency of both filters over a Monte Carlo run: the truth is drawn from exactly the stochastic model each
+// filter assumes (same noise densities, initial state drawn from the filter's initial covariance), so the
+// normalized estimation error squared e' P^-1 e must be chi-square with dim(x) degrees of freedom. Averaged over
+// 50 runs, the 95 % interval is chi2inv({0.025, 0.975}, 50 d) / 50 (test_support.hpp).
+//
+// Checked at 150 instants (every 20 ms from 0.1 s to 3.08 s). The main check: the average over all instants and
+// runs must lie inside the interval (that interval is for one instant, so this is loose against noise, yet a
+// filter that believes its sensors twice as good as they are lands far outside: DetectsAnOverconfidentFilter).
+// Each instant's average is inside with probability 0.95 for a correct filter, but neighbouring instants share
+// most of their errors, so the fraction inside swings widely between seeds (0.71-1.0 over 7 seeds tried, grand
+// means 2.87-3.39 for d = 3 and 1.66-2.11 for d = 2); the test asks for two thirds.
+#include <gtest/gtest.h>
+
+#include <Eigen/LU>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "softjoint/estimation/joint_filter.hpp"
+#include "softjoint/estimation/tilt_filter.hpp"
+#include "test_support.hpp"
+
+namespace softjoint::estimation {
+namespace {
+
+using namespace synth;
+
+constexpr double kDt = 0.001;
+constexpr int kSteps = 3100;
+constexpr int kFirstCheck = 100;
+constexpr int kCheckEvery = 20;
+constexpr int kChecks = (kSteps - kFirstCheck) / kCheckEvery;  // 150
+constexpr double kG = 9.80665;
+
+struct NeesSummary {
+  double mean = 0.0;
+  double fraction_inside = 0.0;
+};
+
+NeesSummary summarize(const std::vector<double>& nees_sum, double low, double high) {
+  NeesSummary s;
+  int inside = 0;
+  for (double sum : nees_sum) {
+    const double avg = sum / kMonteCarloRuns;
+    s.mean += avg;
+    if (avg >= low && avg <= high) ++inside;
+  }
+  s.mean /= static_cast<double>(nees_sum.size());
+  s.fraction_inside = static_cast<double>(inside) / static_cast<double>(nees_sum.size());
+  return s;
+}
+
+// 2 x 2 Cholesky factor of [[a, b], [b, c]] applied to two standard normals.
+void correlated_pair(double a, double b, double c, double n1, double n2, double* w1, double* w2) {
+  const double l11 = std::sqrt(a);
+  const double l21 = b / l11;
+  const double l22 = std::sqrt(c - l21 * l21);
+  *w1 = l11 * n1;
+  *w2 = l21 * n1 + l22 * n2;
+}
+
+JointFilterParams<double> nees_joint_params() {
+  JointFilterParams<double> p;  // the noise densities of PLANT.md's worst case are the defaults
+  const double wn = 2.0 * kPi * 4.0;
+  p.accel_from_theta_per_s2 = -wn * wn;
+  p.accel_from_thetadot_per_s = -2.0 * 0.5 * wn;
+  p.gates.max_step_s = 0.005;
+  p.unmodelled_accel_fraction = 0.0;  // the simulated unmodelled acceleration has a constant sigma
+  p.initial_theta_sigma_rad = 0.05;
+  p.initial_thetadot_sigma_rad_per_s = 0.2;
+  p.initial_bias_sigma_rad_per_s = 0.05;
+  return p;
+}
+
+TEST(JointFilterNees, ConsistentOverMonteCarloRuns) {
+  const JointFilterParams<double> p = nees_joint_params();
+  ASSERT_EQ(validate(p), FilterParamsStatus::kOk);
+  const double a0 = p.accel_from_theta_per_s2, a1 = p.accel_from_thetadot_per_s, r = p.lever_arm_m;
+  const double qa = p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
+  const double gyro_sigma = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / std::sqrt(kDt);
+  const double accel_sigma = p.noise.accel_noise_m_per_s2_per_sqrt_Hz / std::sqrt(kDt);
+  const double bias_step = p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s * std::sqrt(kDt);
+  std::vector<double> nees_sum(kChecks, 0.0);
+  std::mt19937 rng(2024);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int run = 0; run < kMonteCarloRuns; ++run) {
+    auto s = joint_filter_reset(p, 0.0);
+    double theta = p.initial_theta_sigma_rad * normal(rng);
+    double rate = p.initial_thetadot_sigma_rad_per_s * normal(rng);
+    double bias = p.initial_bias_sigma_rad_per_s * normal(rng);
+    double command = 0.0;  // p of the pressure lag, driven by 30 deg steps every 0.75 s
+    for (int k = 0; k < kSteps; ++k) {
+      const double t = k * kDt;
+      const double ref = (static_cast<int>(t / 0.75) % 2 == 0 ? 1.0 : -1.0) * 30.0 * kDeg;
+      command = ref + (command - ref) * std::exp(-10.0 * kDt);
+      const double drive = -a0 * command;  // wn^2 p
+      // Truth: the filter's model, exact deterministic part (RK4, the drive held over the step) plus a draw of
+      // the white-acceleration noise's discrete covariance.
+      auto deriv = [&](double th, double om) { return a0 * th + a1 * om + drive; };
+      const double k1t = rate, k1w = deriv(theta, rate);
+      const double k2t = rate + 0.5 * kDt * k1w, k2w = deriv(theta + 0.5 * kDt * k1t, k2t);
+      const double k3t = rate + 0.5 * kDt * k2w, k3w = deriv(theta + 0.5 * kDt * k2t, k3t);
+      const double k4t = rate + kDt * k3w, k4w = deriv(theta + kDt * k3t, k4t);
+      theta += kDt / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
+      rate += kDt / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w);
+      double w_theta = 0.0, w_rate = 0.0;
+      const double n1 = normal(rng), n2 = normal(rng);
+      correlated_pair(qa * kDt * kDt * kDt / 3.0, qa * kDt * kDt / 2.0, qa * kDt, n1, n2, &w_theta, &w_rate);
+      theta += w_theta;
+      rate += w_rate;
+      bias += bias_step * normal(rng);
+      // The accelerometer sees the model's acceleration at the true state plus the unmodelled part.
+      const double link_accel = deriv(theta, rate) + p.unmodelled_accel_rad_per_s2 * normal(rng);
+      JointFilterInput<double> in;
+      in.drive_rad_per_s2 = drive;
+      in.imu.gyro_z_rad_per_s = static_cast<float>(rate + bias + gyro_sigma * normal(rng));
+      in.imu.accel_x_m_per_s2 = static_cast<float>(-kG * std::sin(theta) + r * link_accel + accel_sigma * normal(rng));
+      in.imu.accel_y_m_per_s2 = static_cast<float>(kG * std::cos(theta) - r * rate * rate + accel_sigma * normal(rng));
+      {
+        NoEigenMalloc guard;
+        joint_filter_step(s, p, in, kDt);
+      }
+      if (k >= kFirstCheck && (k - kFirstCheck) % kCheckEvery == 0 && (k - kFirstCheck) / kCheckEvery < kChecks) {
+        const Eigen::Vector3d e(theta - s.x(0), rate - s.x(1), bias - s.x(2));
+        nees_sum[static_cast<std::size_t>((k - kFirstCheck) / kCheckEvery)] += e.dot(s.P.inverse() * e);
+      }
+    }
+    EXPECT_EQ(s.rejected.covariance_repairs, 0u);
+  }
+  const NeesSummary n = summarize(nees_sum, kAnees3Low, kAnees3High);
+  EXPECT_GT(n.mean, kAnees3Low);
+  EXPECT_LT(n.mean, kAnees3High);
+  EXPECT_GE(n.fraction_inside, 0.66) << "mean " << n.mean;
+}
+
+TEST(TiltFilterNees, ConsistentOverMonteCarloRuns) {
+  // The 2-state filter ignores link acceleration, so its model holds for an IMU on the joint axis (r = 0):
+  // the accelerometer sees gravity only. The rate is constant over each sample, as the filter assumes.
+  TiltFilterParams<double> p;
+  p.initial_theta_sigma_rad = 0.05;
+  p.initial_bias_sigma_rad_per_s = 0.05;
+  const double gyro_sigma = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / std::sqrt(kDt);
+  const double accel_sigma = p.noise.accel_noise_m_per_s2_per_sqrt_Hz / std::sqrt(kDt);
+  const double bias_step = p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s * std::sqrt(kDt);
+  std::vector<double> nees_sum(kChecks, 0.0);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int run = 0; run < kMonteCarloRuns; ++run) {
+    auto s = tilt_filter_reset(p, 0.0);
+    double theta = p.initial_theta_sigma_rad * normal(rng);
+    double bias = p.initial_bias_sigma_rad_per_s * normal(rng);
+    for (int k = 0; k < kSteps; ++k) {
+      const double rate = 1.0 * std::sin(2.0 * kPi * 0.5 * k * kDt);
+      ImuSample imu;
+      imu.gyro_z_rad_per_s = static_cast<float>(rate + bias + gyro_sigma * normal(rng));
+      theta += kDt * rate;
+      bias += bias_step * normal(rng);
+      imu.accel_x_m_per_s2 = static_cast<float>(-kG * std::sin(theta) + accel_sigma * normal(rng));
+      imu.accel_y_m_per_s2 = static_cast<float>(kG * std::cos(theta) + accel_sigma * normal(rng));
+      {
+        NoEigenMalloc guard;
+        tilt_filter_step(s, p, imu, kDt);
+      }
+      if (k >= kFirstCheck && (k - kFirstCheck) % kCheckEvery == 0 && (k - kFirstCheck) / kCheckEvery < kChecks) {
+        const Eigen::Vector2d e(theta - s.x(0), bias - s.x(1));
+        nees_sum[static_cast<std::size_t>((k - kFirstCheck) / kCheckEvery)] += e.dot(s.P.inverse() * e);
+      }
+    }
+  }
+  const NeesSummary n = summarize(nees_sum, kAnees2Low, kAnees2High);
+  EXPECT_GT(n.mean, kAnees2Low);
+  EXPECT_LT(n.mean, kAnees2High);
+  EXPECT_GE(n.fraction_inside, 0.66) << "mean " << n.mean;
+}
+
+// The check has teeth: the same 3-state runs with the filter told the gyro is twice as good as it is.
+TEST(JointFilterNees, DetectsAnOverconfidentFilter) {
+  JointFilterParams<double> p = nees_joint_params();
+  const double true_gyro_sigma = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / std::sqrt(kDt);
+  const double accel_sigma = p.noise.accel_noise_m_per_s2_per_sqrt_Hz / std::sqrt(kDt);
+  p.noise.gyro_noise_rad_per_s_per_sqrt_Hz *= 0.5;
+  p.noise.accel_noise_m_per_s2_per_sqrt_Hz *= 0.5;
+  double nees_total = 0.0;
+  int samples = 0;
+  std::mt19937 rng(99);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int run = 0; run < 10; ++run) {
+    auto s = joint_filter_reset(p, 0.0);
+    for (int k = 0; k < 1000; ++k) {  // at rest at 0 with zero bias: only the sensor noise
+      JointFilterInput<double> in;
+      in.imu.gyro_z_rad_per_s = static_cast<float>(true_gyro_sigma * normal(rng));
+      in.imu.accel_x_m_per_s2 = static_cast<float>(accel_sigma * normal(rng));
+      in.imu.accel_y_m_per_s2 = static_cast<float>(kG + accel_sigma * normal(rng));
+      joint_filter_step(s, p, in, kDt);
+      if (k >= 500 && k % 20 == 0) {
+        const Eigen::Vector3d e(-s.x(0), -s.x(1), -s.x(2));
+        nees_total += e.dot(s.P.inverse() * e);
+        ++samples;
+      }
+    }
+  }
+  EXPECT_GT(nees_total / samples, kAnees3High);
+}
+
+}  // namespace
+}  // namespace softjoint::estimation
