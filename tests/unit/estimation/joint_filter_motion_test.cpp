@@ -94,13 +94,16 @@ TEST(JointFilterMotion, FloatMatchesDoubleOverARun) {
 
 TEST(JointFilterMotion, BeatsTheTwoStateFilterInFastMotion) {
   // Fast motion from power-up: the 2-state filter has not learned the bias yet and the link acceleration
-  // corrupts its accelerometer angle by tens of degrees. The 3-state filter removes the predicted acceleration.
+  // corrupts its accelerometer angle by tens of degrees (it ends up 20-65 deg RMS off over the seeds tried).
+  // The 3-state filter removes the predicted acceleration (0.19 deg RMS).
   const Compared from_power_up = run_both(sine(30.0 * kDeg, 1.0, 0.0), 6000, 71);
   expect_within_budget(from_power_up.joint, kBiasBoundFastMotion);
-  // Quick 0.5 s steps and a slow large sine, after a second at rest.
+  // Quick 0.5 s steps (measured 0.11 against 0.73-0.82 deg RMS over nine seeds).
   const Compared quick_steps = run_both(step_sequence(0.5), 8000, 81);
-  const Compared slow_sine = run_both(sine(30.0 * kDeg, 0.5, 1.0), 6000, 91);
-  for (const Compared* c : {&from_power_up, &quick_steps, &slow_sine}) {
+  // Not asserted, because it is a matter of luck: after a second at rest the 2-state filter's innovation gate
+  // often shuts out the corrupted accelerometer and it coasts on the gyro, 0.1-2.5 deg RMS on sines depending
+  // on the seed, where the 3-state filter stays at 0.1-0.33 deg.
+  for (const Compared* c : {&from_power_up, &quick_steps}) {
     const double rms3 = error_stats(c->joint.theta_error_rad, kStartup).rms;
     const double rms2 = error_stats(c->tilt.theta_error_rad, kStartup).rms;
     EXPECT_LT(rms3, 0.5 * rms2) << rms3 / kDeg << " vs " << rms2 / kDeg << " deg";
