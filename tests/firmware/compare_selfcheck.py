@@ -9,7 +9,8 @@ fw_stm32f405_selfcheck on netduinoplus2, an STM32F405 machine; in QEMU through t
 "<label> <number>" lines between "selfcheck begin" and "selfcheck end":
   * the labels must be the same, in the same order, and there must be at least one;
   * integers (status codes, flags, counts) must be equal;
-  * real numbers must agree to |fw - host| <= RTOL * max(|fw|, |host|) + ATOL.
+  * real numbers must agree to |fw - host| <= RTOL * max(|fw|, |host|) + ATOL, or, where the line states its own
+    absolute tolerance (Printer::value_within, printed identically by both sides), within that.
 
 Tolerance. Both sides run the same source with the same scalar types: the model's design-time functions in
 double, everything on the controller's hot path (discrete model step, filters, PID, targets, MPC) in float. The
@@ -45,7 +46,9 @@ INTEGER = re.compile(r"^[+-]?\d+$")
 
 
 def parse(text):
-    """[(label, token)] between the begin and end markers; None if a marker is missing."""
+    """[(label, token, tolerance token or None)] between the begin and end markers; None if a marker is missing.
+
+    A line is "<label> <number>" or "<label> <number> <abs_tolerance>" (Printer::value_within)."""
     lines = text.splitlines()
     try:
         begin = lines.index("selfcheck begin")
@@ -54,8 +57,12 @@ def parse(text):
         return None
     pairs = []
     for line in lines[begin + 1:end]:
-        label, _, token = line.rpartition(" ")
-        pairs.append((label, token))
+        parts = line.split(" ")
+        if len(parts) == 3:
+            pairs.append((parts[0], parts[1], parts[2]))
+        else:
+            label, _, token = line.rpartition(" ")
+            pairs.append((label, token, None))
     return pairs
 
 
@@ -71,10 +78,13 @@ def compare(host, fw):
         problems.append("the self-check printed no values")
     if len(host) != len(fw):
         problems.append(f"host printed {len(host)} values, firmware {len(fw)}")
-    for (h_label, h_tok), (f_label, f_tok) in zip(host, fw):
+    for (h_label, h_tok, h_tol), (f_label, f_tok, f_tol) in zip(host, fw):
         if h_label != f_label:
             problems.append(f"label mismatch: host '{h_label}', firmware '{f_label}'")
             break
+        if h_tol != f_tol:
+            problems.append(f"{h_label}: tolerance printed differently: host {h_tol}, firmware {f_tol}")
+            continue
         if INTEGER.match(h_tok) or INTEGER.match(f_tok):
             if h_tok != f_tok:
                 problems.append(f"{h_label}: host {h_tok}, firmware {f_tok} (integers must be equal)")
@@ -89,9 +99,16 @@ def compare(host, fw):
             continue
         diff = abs(f - h)
         scale = max(abs(f), abs(h))
-        max_abs = max(max_abs, (diff, h_label))
-        if scale > 0:
-            max_rel = max(max_rel, (diff / scale, h_label))
+        if h_tol is None:  # the figures quoted are those of values under the default tolerance
+            max_abs = max(max_abs, (diff, h_label))
+            if scale > 0:
+                max_rel = max(max_rel, (diff / scale, h_label))
+        if h_tol is not None:
+            allowed = max(float(h_tol), RTOL * scale + ATOL)
+            if diff > allowed:
+                problems.append(f"{h_label}: host {h_tok}, firmware {f_tok}, |diff| {diff:.3g} > its stated "
+                                f"tolerance {h_tol}")
+            continue
         if diff > RTOL * scale + ATOL:
             problems.append(f"{h_label}: host {h_tok}, firmware {f_tok}, |diff| {diff:.3g} > "
                             f"{RTOL:g} * {scale:.3g} + {ATOL:g}")
@@ -109,13 +126,13 @@ def self_test(exe):
     failures = []
     if ok:
         failures.append("identical outputs were rejected: " + "; ".join(ok))
-    real = next(i for i, (_, t) in enumerate(host) if not INTEGER.match(t) and float(t) != 0.0)
+    real = next(i for i, (_, t, tol) in enumerate(host) if tol is None and not INTEGER.match(t) and float(t) != 0.0)
     perturbed = list(host)
-    label, token = perturbed[real]
-    perturbed[real] = (label, repr(float(token) * (1 + 10 * RTOL)))
-    integer = next(i for i, (_, t) in enumerate(host) if INTEGER.match(t))
+    label, token, _ = perturbed[real]
+    perturbed[real] = (label, repr(float(token) * (1 + 10 * RTOL)), None)
+    integer = next(i for i, (_, t, _) in enumerate(host) if INTEGER.match(t))
     changed = list(host)
-    changed[integer] = (changed[integer][0], str(int(changed[integer][1]) + 1))
+    changed[integer] = (changed[integer][0], str(int(changed[integer][1]) + 1), None)
     for name, bad in (("a number off by 10 * RTOL", perturbed), ("a missing line", host[:-1]),
                       ("a changed integer", changed)):
         if not compare(host, bad)[0]:

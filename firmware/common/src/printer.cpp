@@ -4,7 +4,7 @@
 
 namespace softjoint::fw {
 
-void Printer::labelled(const char* label, const char* number) {
+void Printer::labelled(const char* label, const char* number, const char* tolerance) {
   // One write per line: on semihosting every write is a trap into the emulator.
   char buffer[128];
   std::size_t n = 0;
@@ -14,6 +14,10 @@ void Printer::labelled(const char* label, const char* number) {
   append(label);
   append(" ");
   append(number);
+  if (tolerance != nullptr) {
+    append(" ");
+    append(tolerance);
+  }
   buffer[n++] = '\n';
   buffer[n] = '\0';
   write(buffer);
@@ -23,6 +27,14 @@ void Printer::value(const char* label, double v) {
   char number[kNumberBufferSize];
   format_scientific(number, sizeof number, v, 9);
   labelled(label, number);
+}
+
+void Printer::value_within(const char* label, double v, double abs_tolerance) {
+  char number[kNumberBufferSize];
+  char tolerance[kNumberBufferSize];
+  format_scientific(number, sizeof number, v, 9);
+  format_scientific(tolerance, sizeof tolerance, abs_tolerance, 3);
+  labelled(label, number, tolerance);
 }
 
 void Printer::value(const char* label, std::int64_t v) {

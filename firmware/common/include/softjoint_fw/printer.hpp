@@ -2,7 +2,8 @@
 // A line-oriented text sink that the self-check and the benchmarks write through. The firmware implements it with
 // semihosting, the host with stdout; the formatting itself is shared (text_format.hpp), so both print identically.
 //
-// Lines have the form "<label> <number>\n", which is what tests/firmware/compare_selfcheck.py parses.
+// Lines have the form "<label> <number>\n" (or "<label> <number> <abs_tolerance>\n"), which is what
+// tests/firmware/compare_selfcheck.py parses.
 
 #include <cstddef>
 #include <cstdint>
@@ -22,6 +23,13 @@ class Printer {
   void value(const char* label, std::uint64_t v);
   void value(const char* label, std::uint32_t v) { value(label, static_cast<std::uint64_t>(v)); }
   void value(const char* label, bool v) { value(label, static_cast<std::int64_t>(v ? 1 : 0)); }
+  // "<label> <value> <abs_tolerance>\n": a real number that the self-check comparison accepts within
+  // abs_tolerance (instead of its default, 1e-3 relative + 1e-6 absolute). For results that are only defined to a
+  // known accuracy, e.g. an iterative solver's output to its stopping tolerance times its scaling.
+  void value_within(const char* label, double v, double abs_tolerance);
+  void value_within(const char* label, float v, float abs_tolerance) {
+    value_within(label, static_cast<double>(v), static_cast<double>(abs_tolerance));
+  }
   // "<label> 0x%08x\n" (register dumps in fault reports).
   void hex(const char* label, std::uint32_t v);
   // "<text>\n"
@@ -31,7 +39,7 @@ class Printer {
   ~Printer() = default;  // not deleted through a base pointer; no virtual destructor (it would want operator delete)
 
  private:
-  void labelled(const char* label, const char* number);
+  void labelled(const char* label, const char* number, const char* tolerance = nullptr);
 };
 
 }  // namespace softjoint::fw
