@@ -7,9 +7,15 @@
 
 #include "core_selfcheck.hpp"
 
+#include <cmath>
+#include <limits>
+
 #include "softjoint/control/pid.hpp"
 #include "softjoint/control/stiffness_targets.hpp"
 #include "softjoint/estimation/imu_sample.hpp"
+#include "softjoint/estimation/joint_filter.hpp"
+#include "softjoint/estimation/model_coupling.hpp"
+#include "softjoint/estimation/tilt_filter.hpp"
 #include "softjoint/joint/joint_state_machine.hpp"
 #include "softjoint/joint/safety_supervisor.hpp"
 #include "softjoint/model/joint_model.hpp"
@@ -76,6 +82,73 @@ void check_imu(Printer& out) {
   out.value("imu.accel_angle.q2", accel_angle_rad(-9.0f, -3.0f));
   out.value("imu.accel_angle.q3", accel_angle_rad(4.0f, -8.0f));
   out.value("imu.accel_angle.q4", accel_angle_rad(7.0f, 6.0f));
+}
+
+// core/estimation: both Kalman filters, in float, over 600 steps at 1 kHz of the joint model's own response to a
+// pressure step (so that the 3-state filter's model-based prediction is right), seen by a noise-free IMU at
+// r = 0.3 m with a 0.02 rad/s gyro bias; one NaN gyro sample and one implausible accelerometer sample are in the
+// stream (both sides must count and refuse them).
+void check_estimation(Printer& out) {
+  using namespace softjoint::estimation;
+  using softjoint::model::kP0;
+  using softjoint::model::kP1;
+  using softjoint::model::kTheta;
+  using softjoint::model::kThetaDot;
+  const float r_m = 0.3f;
+  const float bias_rad_per_s = 0.02f;
+  const float dt_s = 1e-3f;
+
+  const softjoint::model::ContinuousModel continuous = softjoint::model::continuous_model(softjoint::model::JointParams{});
+  softjoint::model::DiscreteModel<double> tustin;
+  softjoint::model::discretize(continuous, 1e-3, softjoint::model::Discretization::kTustin, &tustin);
+  const softjoint::model::DiscreteModel<float> plant = tustin.cast<float>();
+  const softjoint::model::StateMatrix<float> A = continuous.A.cast<float>();
+  const softjoint::model::InputMatrix<float> B = continuous.B.cast<float>();
+
+  TiltFilterParams<float> tilt_params;
+  tilt_params.extra_accel_angle_sigma_rad = 0.01f;
+  out.value("tilt.validate", static_cast<std::int32_t>(validate(tilt_params)));
+  TiltFilterState<float> tilt = tilt_filter_reset(tilt_params, 0.0f);
+
+  JointFilterParams<float> joint_params;
+  const ModelAccelRow<float> row = accel_row_from_model<float>(continuous);
+  apply_accel_row(row, &joint_params);
+  out.value("joint_filter.validate", static_cast<std::int32_t>(validate(joint_params)));
+  JointFilterState<float> joint = joint_filter_reset(joint_params, 0.0f);
+
+  softjoint::model::StateVector<float> x = softjoint::model::StateVector<float>::Zero();
+  const softjoint::model::InputVector<float> u(30.0f, 10.0f);  // kPa
+  TiltFilterOutput<float> tilt_out{};
+  JointFilterOutput<float> joint_out{};
+  for (int k = 1; k <= 600; ++k) {
+    const float thetaddot = A.row(kThetaDot).dot(x) + B.row(kThetaDot).dot(u);
+    ImuSample imu;
+    imu.gyro_z_rad_per_s = x(kThetaDot) + bias_rad_per_s;
+    imu.accel_x_m_per_s2 = -kGravity_m_per_s2 * std::sin(x(kTheta)) + r_m * thetaddot;
+    imu.accel_y_m_per_s2 = kGravity_m_per_s2 * std::cos(x(kTheta)) - r_m * x(kThetaDot) * x(kThetaDot);
+    if (k == 200) imu.gyro_z_rad_per_s = std::numeric_limits<float>::quiet_NaN();
+    if (k == 400) imu.accel_y_m_per_s2 = 40.0f;
+    tilt_out = tilt_filter_step(tilt, tilt_params, imu, dt_s);
+    JointFilterInput<float> input;
+    input.imu = imu;
+    input.drive_rad_per_s2 = row.drive_rad_per_s2(x(kP0), x(kP1), u(0), u(1));
+    joint_out = joint_filter_step(joint, joint_params, input, dt_s);
+    x = plant.step(x, u);
+  }
+  out.value("estimation.true_theta_rad", x(kTheta));
+  out.value("tilt.theta_rad", tilt_out.theta_rad);
+  out.value("tilt.bias_rad_per_s", tilt_out.gyro_bias_rad_per_s);
+  out.value("tilt.theta_sigma_rad", tilt_out.theta_sigma_rad);
+  out.value("tilt.rejected_gyro", tilt.rejected.gyro_non_finite);
+  out.value("tilt.rejected_accel", tilt.rejected.accel_norm_out_of_range);
+  out.value("tilt.gated_accel", tilt.rejected.accel_gated);
+  out.value("joint_filter.theta_rad", joint_out.theta_rad);
+  out.value("joint_filter.thetadot_rad_per_s", joint_out.thetadot_rad_per_s);
+  out.value("joint_filter.bias_rad_per_s", joint_out.gyro_bias_rad_per_s);
+  out.value("joint_filter.theta_sigma_rad", joint_out.theta_sigma_rad);
+  out.value("joint_filter.rejected_gyro", joint.rejected.gyro_non_finite);
+  out.value("joint_filter.rejected_accel", joint.rejected.accel_norm_out_of_range);
+  out.value("joint_filter.gated_accel", joint.rejected.accel_gated);
 }
 
 // core/control/pid: one bladder's pressure loop, in float as on the firmware, following a setpoint step on a
@@ -186,6 +259,7 @@ void run_selfcheck(Printer& out) {
   out.line("selfcheck begin");
   check_model(out);
   check_imu(out);
+  check_estimation(out);
   check_pid(out);
   check_stiffness_targets(out);
   check_joint(out);
