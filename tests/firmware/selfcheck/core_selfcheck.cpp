@@ -87,7 +87,9 @@ void check_imu(Printer& out) {
 // core/estimation: both Kalman filters, in float, over 600 steps at 1 kHz of the joint model's own response to a
 // pressure step (so that the 3-state filter's model-based prediction is right), seen by a noise-free IMU at
 // r = 0.3 m with a 0.02 rad/s gyro bias; one NaN gyro sample and one implausible accelerometer sample are in the
-// stream (both sides must count and refuse them).
+// stream (both sides must count and refuse them). The check is about host/firmware agreement, not accuracy: the
+// 2-state tilt filter ignores link acceleration, and in this fast step (150 rad/s^2 at first) it accepts the
+// accelerometer angle while it is ~0.5 rad wrong and then gates the correct samples for the rest of the run.
 void check_estimation(Printer& out) {
   using namespace softjoint::estimation;
   using softjoint::model::kP0;
