@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "plant.hpp"
+#include "plant_checks.hpp"
 #include "plant_test_util.hpp"
 
 namespace softjoint::sim {
@@ -16,41 +17,6 @@ using test::kDeg;
 using test::kPsi_Pa;
 using test::nominal;
 using test::no_hysteresis;
-
-// Static torque balance of PLANT.md's joint with the hysteresis state fixed at z, solved by bisection.
-double static_equilibrium_rad(const PlantParams& p, double p0, double p1, double z) {
-  Plant plant(p, 0);  // only for its torque/volume helpers
-  auto balance = [&](double th) {
-    const double e = th - p.elastic_offset_rad;
-    const double th_torque =
-        (p.hysteresis_torque_Nm + p.hysteresis_pressure_coeff_Nm_per_Pa * (p0 + p1)) * z;
-    return plant.pneumatic_torque_Nm(th, p0, p1) - p.elastic_stiffness_Nm_per_rad * e -
-           p.cubic_stiffness_Nm_per_rad3 * e * e * e - th_torque -
-           p.link_mass_kg * p.gravity_m_per_s2 * p.link_com_distance_m * std::sin(th + p.gravity_mount_angle_rad);
-  };
-  double lo = p.joint_limit_min_rad, hi = p.joint_limit_max_rad;
-  for (int i = 0; i < 200; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (balance(mid) > 0.0 ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-// Settled angle with both bladders held at the given gauge pressures, approached from the side that
-// `start_torque_Nm` pushes to: the torque is ramped to zero slowly, so the approach is monotonic.
-double settled_angle_rad(const PlantParams& p, double p0, double p1, double start_torque_Nm) {
-  Plant plant(p, 1);
-  plant.set_ideal_pressure(0, p0);
-  plant.set_ideal_pressure(1, p1);
-  plant.set_external_torque_Nm(start_torque_Nm);
-  plant.advance(1.0);
-  for (int k = 0; k < 2000; ++k) {
-    plant.set_external_torque_Nm(start_torque_Nm * (1.0 - (k + 1) / 2000.0));
-    plant.advance(1e-3);
-  }
-  plant.advance(1.0);
-  return plant.truth().theta_rad;
-}
 
 TEST(PlantPhysics, PneumaticTorqueAndVolumeSlopeAreTiedByVirtualWork) {
   const PlantParams p = nominal();
@@ -181,28 +147,6 @@ TEST(PlantPhysics, TenTenPsigGivesAboutZeroDeg) {
   EXPECT_NEAR(0.5 * (from_below + from_above) / kDeg, 0.0, 6.0);
 }
 
-// Damped oscillation frequency after releasing a torque, pressures held ideally.
-double ringing_frequency_Hz(const PlantParams& p, double pressure_Pa, double torque_Nm) {
-  Plant plant(p, 1);
-  plant.set_ideal_pressure(0, pressure_Pa);
-  plant.set_ideal_pressure(1, pressure_Pa);
-  plant.set_external_torque_Nm(torque_Nm);
-  plant.advance(2.0);
-  plant.set_external_torque_Nm(0.0);
-  std::vector<double> theta;
-  for (int k = 0; k < 3000; ++k) {
-    plant.advance(1e-3);
-    theta.push_back(plant.truth().theta_rad);
-  }
-  const double final_theta = theta.back();
-  std::vector<double> crossings;
-  for (size_t k = 1; k < theta.size(); ++k) {
-    if ((theta[k - 1] - final_theta) * (theta[k] - final_theta) < 0.0) crossings.push_back(static_cast<double>(k) * 1e-3);
-  }
-  if (crossings.size() < 3) return 0.0;
-  return 1.0 / (crossings[2] - crossings[0]);
-}
-
 TEST(PlantPhysics, NaturalFrequencyIsThreeToSixHzAcrossTheWorkspace) {
   // Hysteresis off: its pre-yield stiffness T_h / theta_y (~230 N m/rad) rings at ~12 Hz once z is inside
   // the loop; the 3-6 Hz of PLANT.md is the large-motion (elastic + pneumatic) stiffness.
@@ -216,49 +160,22 @@ TEST(PlantPhysics, NaturalFrequencyIsThreeToSixHzAcrossTheWorkspace) {
   EXPECT_GT(f_high, f_mid);  // more pressure, stiffer, faster
 }
 
-// Static stiffness d tau / d theta from +/- torque steps around zero, pressures held ideally.
-double static_stiffness_Nm_per_rad(const PlantParams& p, double pressure_Pa) {
-  auto angle_at = [&](double torque) {
-    Plant plant(p, 1);
-    plant.set_ideal_pressure(0, pressure_Pa);
-    plant.set_ideal_pressure(1, pressure_Pa);
-    plant.set_external_torque_Nm(torque);
-    plant.advance(4.0);
-    return plant.truth().theta_rad;
-  };
-  return 2.0 / (angle_at(1.0) - angle_at(-1.0));
-}
-
 TEST(PlantPhysics, StaticStiffnessSpansRoughly8To55NmPerRad) {
   const PlantParams p = nominal(no_hysteresis());
-  const double k_low = static_stiffness_Nm_per_rad(p, 0.0);
-  const double k_high = static_stiffness_Nm_per_rad(p, 20 * kPsi_Pa);
+  const double k_low = static_stiffness_Nm_per_rad(p, 0.0, 1.0);
+  const double k_high = static_stiffness_Nm_per_rad(p, 20 * kPsi_Pa, 1.0);
   EXPECT_NEAR(k_low, 8.0, 2.5);  // k_el minus the small inverted-pendulum term, plus k_3 near theta_off
   EXPECT_NEAR(k_high, 55.0, 8.0);
   EXPECT_GT(k_high / k_low, 3.0);
 }
 
 TEST(PlantPhysics, HysteresisLoopIsAFewDegreesWide) {
-  // Quasi-static torque sweep 0 -> +10 -> -10 -> 0 N m at 10/10 psig; loop width at zero torque.
+  // Quasi-static torque sweep 0 -> +10 -> -10 -> 0 N m over 8 s at 10/10 psig; loop width at zero torque.
   const PlantParams p = nominal();
-  Plant plant(p, 1);
   const double pr = 10 * kPsi_Pa;
-  plant.set_ideal_pressure(0, pr);
-  plant.set_ideal_pressure(1, pr);
-  const double period_s = 8.0;
-  double descending_at_zero = NAN, ascending_at_zero = NAN;
-  double prev_torque = 0.0;
-  for (int k = 1; k <= 9000; ++k) {
-    const double t = k * 1e-3;
-    const double torque = 10.0 * std::sin(2.0 * M_PI * t / period_s);
-    plant.set_external_torque_Nm(torque);
-    plant.advance(1e-3);
-    if (prev_torque > 0.0 && torque <= 0.0) descending_at_zero = plant.truth().theta_rad;
-    if (prev_torque < 0.0 && torque >= 0.0) ascending_at_zero = plant.truth().theta_rad;
-    prev_torque = torque;
-  }
-  ASSERT_TRUE(std::isfinite(descending_at_zero) && std::isfinite(ascending_at_zero));
-  const double width_deg = (descending_at_zero - ascending_at_zero) / kDeg;
+  const double width_rad = hysteresis_loop_width_rad(p, pr, 10.0, 8.0);
+  ASSERT_TRUE(std::isfinite(width_rad));
+  const double width_deg = width_rad / kDeg;
   // Expected about 2 T_h / K = 2 (1 + 7e-6 * 138e3) / ~32 = ~7 deg.
   EXPECT_GT(width_deg, 2.0);
   EXPECT_LT(width_deg, 10.0);
