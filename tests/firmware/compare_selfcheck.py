@@ -29,7 +29,8 @@ iterative solver's iteration count can differ by one between the two sides; prin
 The report states the largest relative and absolute differences seen.
 
 --self-test checks the comparator itself on the host output: an identical copy must pass, a copy with one number
-off by 10 * RTOL relative, one with a line missing and one with a changed integer must each fail.
+off by 10 * RTOL relative, one with a line missing and one with a changed integer must each fail, and a stated
+tolerance must widen the check of its own line exactly that far.
 """
 import argparse
 import os
@@ -137,11 +138,19 @@ def self_test(exe):
                       ("a changed integer", changed)):
         if not compare(host, bad)[0]:
             failures.append(f"{name} was accepted")
+    # A stated tolerance (Printer::value_within) widens the check for its line only, and only that far.
+    stated = [("stated", "1.00000000e+00", "1.00e-02")]
+    if compare(stated, [("stated", "1.00900000e+00", "1.00e-02")])[0]:
+        failures.append("a difference inside a stated tolerance was rejected")
+    if not compare(stated, [("stated", "1.01100000e+00", "1.00e-02")])[0]:
+        failures.append("a difference beyond a stated tolerance was accepted")
+    if not compare(stated, [("stated", "1.00000000e+00", "2.00e-02")])[0]:
+        failures.append("differently printed tolerances were accepted")
     for f in failures:
         print("compare_selfcheck self-test: " + f, file=sys.stderr)
     if not failures:
         print(f"compare_selfcheck self-test: {len(host)} values; identical accepted, perturbed/missing/changed "
-              "rejected")
+              "rejected, stated tolerances honoured")
     return 1 if failures else 0
 
 
