@@ -8,7 +8,11 @@
 // a_theta and a_thetadot are the model's A-row coefficients (params); drive is the state-independent part of
 // the model's thetaddot, passed in every step (see model_coupling.hpp: for the paper's model a_theta = 0,
 // a_thetadot = -K_d/I and drive = K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) / I). With everything zero
-// the filter is a constant-velocity filter, still correct, just less informed during fast motion.
+// it is a constant-velocity filter that predicts no link acceleration at all: then, in fast motion, it is no
+// better than the 2-state filter (tilt_filter.hpp) and often worse (1-4 deg RMS on 1 Hz, 30 deg sines in the
+// tests' plant, where the 2-state filter's gate shuts the corrupted accelerometer out). Give it the model.
+// Its value is the model: with one 10 % off in natural frequency and 20 % in damping it stays within
+// 0.1-0.33 deg RMS on the same motions (tests/unit/estimation/joint_filter_motion_test.cpp).
 // Measurements, in this order every step:
 //   gyro:          z = thetadot + bias + v_g
 //   accelerometer: z = atan2(-f_x, f_y) (imu_sample.hpp) against the prediction
