@@ -7,6 +7,9 @@
 
 #include "softjoint/control/pid.hpp"
 #include "softjoint/control/stiffness_targets.hpp"
+#include "softjoint/estimation/joint_filter.hpp"
+#include "softjoint/estimation/model_coupling.hpp"
+#include "softjoint/estimation/tilt_filter.hpp"
 #include "softjoint/joint/safety_supervisor.hpp"
 #include "softjoint/model/joint_model.hpp"
 #include "softjoint/protocol/messages.hpp"
@@ -56,6 +59,25 @@ int main() {
   out.value("icount.model_step_float", per_call([&] {
     x = discrete.step(x, u);
     g_sink = x(0);
+  }));
+
+  // The filters at rest, every sample accepted (the common case of the 1 kHz tick).
+  estimation::ImuSample at_rest;
+  at_rest.gyro_z_rad_per_s = 0.001f;
+  at_rest.accel_y_m_per_s2 = estimation::kGravity_m_per_s2;
+  estimation::TiltFilterParams<float> tilt_params;
+  estimation::TiltFilterState<float> tilt = estimation::tilt_filter_reset(tilt_params, 0.0f);
+  out.value("icount.tilt_filter_step", per_call([&] {
+    g_sink = estimation::tilt_filter_step(tilt, tilt_params, at_rest, 1e-3f).theta_rad;
+  }));
+  estimation::JointFilterParams<float> joint_params;
+  estimation::apply_accel_row(estimation::accel_row_from_model<float>(model::continuous_model(model::JointParams{})),
+                              &joint_params);
+  estimation::JointFilterState<float> joint = estimation::joint_filter_reset(joint_params, 0.0f);
+  estimation::JointFilterInput<float> joint_input;
+  joint_input.imu = at_rest;
+  out.value("icount.joint_filter_step", per_call([&] {
+    g_sink = estimation::joint_filter_step(joint, joint_params, joint_input, 1e-3f).theta_rad;
   }));
 
   control::StiffnessTargetParams<double> st_double;
