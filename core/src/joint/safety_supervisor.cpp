@@ -56,8 +56,10 @@ uint16_t active_faults(const SupervisorParams& p, const SupervisorInputs& in) {
   if (in.armed && older_than(in.now_us, in.last_command_us, p.command_timeout_s)) {
     faults |= kFaultCommandTimeout;
   }
-  if (older_than(in.now_us, in.last_pressure_us, p.max_sensor_age_s)) faults |= kFaultPressureStale;
-  if (older_than(in.now_us, in.last_imu_us, p.max_sensor_age_s)) faults |= kFaultImuStale;
+  if (!in.pressure_received || older_than(in.now_us, in.last_pressure_us, p.max_sensor_age_s)) {
+    faults |= kFaultPressureStale;
+  }
+  if (!in.imu_received || older_than(in.now_us, in.last_imu_us, p.max_sensor_age_s)) faults |= kFaultImuStale;
   for (float pressure : in.pressure_kPa) {
     // NaN compares false everywhere, so it is only counted as non-finite above.
     if (pressure > p.over_pressure_kPa) faults |= kFaultOverPressure;

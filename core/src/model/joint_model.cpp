@@ -68,22 +68,28 @@ const char* to_string(ParamsStatus status) {
   return "unknown";
 }
 
-ContinuousModel continuous_model(const JointParams& p) {
+ContinuousModel continuous_model(const JointParams& p, ModelStructure structure) {
   const double ks_over_i = p.stiffness_Nm_per_rad / p.inertia_kg_m2;
   ContinuousModel m;
   m.A.setZero();
   m.B.setZero();
   m.A(kThetaDot, kThetaDot) = -p.damping_Nm_s_per_rad / p.inertia_kg_m2;
-  m.A(kThetaDot, kP0) = -ks_over_i * p.alpha2_rad_per_kPa;
-  m.A(kThetaDot, kP1) = -ks_over_i * p.alpha3_rad_per_kPa;
   m.A(kTheta, kThetaDot) = 1.0;
   m.A(kP0, kP0) = -p.pressure_pole_per_s;
   m.A(kP1, kP1) = -p.pressure_pole_per_s;
-  // ERRATA.md item 3: the desired pressures raise theta_e, so the signs are +K_s alpha / I.
-  m.B(kThetaDot, 0) = ks_over_i * p.alpha2_rad_per_kPa;
-  m.B(kThetaDot, 1) = ks_over_i * p.alpha3_rad_per_kPa;
   m.B(kP0, 0) = p.pressure_gain_per_s;
   m.B(kP1, 1) = p.pressure_gain_per_s;
+  if (structure == ModelStructure::kPaper) {
+    m.A(kThetaDot, kP0) = -ks_over_i * p.alpha2_rad_per_kPa;
+    m.A(kThetaDot, kP1) = -ks_over_i * p.alpha3_rad_per_kPa;
+    // ERRATA.md item 3: the desired pressures raise theta_e, so the signs are +K_s alpha / I.
+    m.B(kThetaDot, 0) = ks_over_i * p.alpha2_rad_per_kPa;
+    m.B(kThetaDot, 1) = ks_over_i * p.alpha3_rad_per_kPa;
+  } else {
+    m.A(kThetaDot, kTheta) = -ks_over_i;
+    m.A(kThetaDot, kP0) = ks_over_i * p.alpha2_rad_per_kPa;
+    m.A(kThetaDot, kP1) = ks_over_i * p.alpha3_rad_per_kPa;
+  }
   return m;
 }
 

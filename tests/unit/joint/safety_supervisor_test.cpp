@@ -53,6 +53,10 @@ TEST(SafetySupervisor, StaleSensorsAfterTheirAgeLimit) {
   in = healthy(10000);
   in.last_imu_us = 20000;  // a timestamp from the future is not trusted
   EXPECT_EQ(active_faults(p, in), kFaultImuStale);
+  in = healthy(10000);
+  in.pressure_received = false;  // never heard from
+  in.imu_received = false;
+  EXPECT_EQ(active_faults(p, in), kFaultPressureStale | kFaultImuStale);
 }
 
 TEST(SafetySupervisor, OverPressureAndImplausibleReadings) {

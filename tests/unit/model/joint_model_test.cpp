@@ -181,3 +181,41 @@ TEST(JointModelParams, ValidationNamesTheFirstBadParameter) {
 
 }  // namespace
 }  // namespace softjoint::model
+
+namespace softjoint::model {
+namespace {
+
+TEST(JointModelEquilibriumPlane, MatricesPullThetaTowardsThePressurePlane) {
+  JointParams p = example_params();
+  const ContinuousModel m = continuous_model(p, ModelStructure::kEquilibriumPlane);
+  const double ks_over_i = 25.0 / 0.05;
+  EXPECT_DOUBLE_EQ(m.A(kThetaDot, kTheta), -ks_over_i);
+  EXPECT_DOUBLE_EQ(m.A(kThetaDot, kThetaDot), -0.8 / 0.05);
+  EXPECT_DOUBLE_EQ(m.A(kThetaDot, kP0), ks_over_i * 0.012);
+  EXPECT_DOUBLE_EQ(m.A(kThetaDot, kP1), ks_over_i * -0.018);
+  EXPECT_DOUBLE_EQ(m.B(kThetaDot, 0), 0.0);
+  EXPECT_DOUBLE_EQ(m.B(kP0, 0), 11.0);
+  EXPECT_NE(m.A.determinant(), 0.0);  // unlike the paper's form, A is regular
+  EXPECT_TRUE(is_controllable(m.A, m.B));
+  // The default is the paper's structure.
+  EXPECT_TRUE(continuous_model(p).A.isApprox(continuous_model(p, ModelStructure::kPaper).A));
+}
+
+TEST(JointModelEquilibriumPlane, SteadyStateAngleIsThePlaneOfTheSettledPressures) {
+  const JointParams p = example_params();
+  for (Discretization method : {Discretization::kTustin, Discretization::kZeroOrderHold}) {
+    DiscreteModel<double> d{};
+    ASSERT_EQ(discretize(continuous_model(p, ModelStructure::kEquilibriumPlane), 1.0 / 300.0, method, &d),
+              DiscretizeStatus::kOk);
+    StateVector<double> x = StateVector<double>::Zero();
+    const InputVector<double> u(40.0, 10.0);
+    for (int k = 0; k < 3000; ++k) x = d.step(x, u);
+    const double gain = p.pressure_gain_per_s / p.pressure_pole_per_s;
+    // The state's angle is theta - alpha_1: the plane without its offset.
+    EXPECT_NEAR(x(kTheta), p.alpha2_rad_per_kPa * 40.0 * gain + p.alpha3_rad_per_kPa * 10.0 * gain, 1e-9);
+    EXPECT_NEAR(x(kThetaDot), 0.0, 1e-9);
+  }
+}
+
+}  // namespace
+}  // namespace softjoint::model

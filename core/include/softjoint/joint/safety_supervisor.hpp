@@ -35,6 +35,8 @@ struct SupervisorInputs {
   uint64_t last_command_us = 0;   // last operator command or heartbeat
   uint64_t last_pressure_us = 0;  // last pressure sample (both bladders arrive together)
   uint64_t last_imu_us = 0;
+  bool pressure_received = true;  // false until the first pressure sample: stale
+  bool imu_received = true;       // false until the first IMU sample: stale
   float pressure_kPa[2] = {0.0f, 0.0f};
   estimation::ImuSample imu;
   float theta_estimate_rad = 0.0f;

@@ -59,8 +59,21 @@ struct ContinuousModel {
   InputMatrix<double> B;
 };
 
+// How the torque of the impedance model tau = K_s (theta_e - theta) (Eq. 1) is written.
+enum class ModelStructure {
+  // The paper's Eq. 7: theta_e from the desired pressures, theta replaced by the plane of the current ones:
+  //   I thetaddot + K_d thetadot = K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)).
+  // A is singular (theta has a zero column): the model predicts no restoring torque once P = P_D.
+  kPaper,
+  // theta_e from the current pressures and the measured angle itself (Eqs. 1, 3 and 5 without substitution):
+  //   I thetaddot + K_d thetadot = K_s (alpha_2 P_0 + alpha_3 P_1 - (theta - alpha_1)).
+  // The state's angle is then theta - alpha_1 (the plane's offset moves to the reference); the joint is a
+  // spring-damper pulled towards the pressures' equilibrium angle, as the plant of PLANT.md is.
+  kEquilibriumPlane,
+};
+
 // Valid only for parameters that passed validate().
-ContinuousModel continuous_model(const JointParams& params);
+ContinuousModel continuous_model(const JointParams& params, ModelStructure structure = ModelStructure::kPaper);
 
 enum class Discretization {
   kTustin,          // bilinear transform, the paper's choice (default)

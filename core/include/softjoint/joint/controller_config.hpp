@@ -1,0 +1,71 @@
+#pragma once
+// Everything the joint controller is configured with, in internal units. One struct so that a parameter file,
+// the bus's parameter table and the firmware's flash record all fill the same thing.
+
+#include "softjoint/control/mpc/mpc_types.hpp"
+#include "softjoint/control/pid.hpp"
+#include "softjoint/control/stiffness_targets.hpp"
+#include "softjoint/estimation/joint_filter.hpp"
+#include "softjoint/joint/safety_supervisor.hpp"
+#include "softjoint/model/joint_model.hpp"
+
+namespace softjoint::joint {
+
+inline constexpr int kMpcHorizon = 20;
+
+// Which joint model drives the Kalman filter's prediction of thetaddot.
+enum class FilterModel : uint8_t {
+  kConstantVelocity = 0,  // no model: thetaddot is process noise alone
+  kPaperTorque = 1,       // Eq. 7: K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) / I - K_d thetadot / I
+  kEquilibriumPlane = 2,  // Eqs. 1, 3, 5: (K_s (alpha_1 + alpha_2 P_0 + alpha_3 P_1 - theta) - K_d thetadot) / I
+};
+
+struct ControllerConfig {
+  model::JointParams joint;                         // the identified linear model (never the plant's values)
+  float inner_period_s = 0.001f;                    // the 1 kHz tick: filter, supervisor, PID loops
+  int mpc_period_ticks = 3;                         // MPC every 3 ticks: 333 Hz, above the paper's 300 Hz
+  model::Discretization discretization = model::Discretization::kTustin;
+  // The MPC's prediction model. The equilibrium plane holds the joint where the paper's Eq. 7 limit-cycles
+  // against a spring-like joint (tests/unit/joint); kPaper stays available for comparison.
+  model::ModelStructure mpc_model = model::ModelStructure::kEquilibriumPlane;
+  control::mpc::MpcWeights mpc_weights;
+  control::mpc::MpcLimits mpc_limits;
+  control::mpc::MpcSettings mpc_settings;
+  control::PidParams<float> pid;                    // the same gains for both bladders
+  estimation::JointFilterParams<float> filter;      // the model coupling is filled in by configure()
+  FilterModel filter_model = FilterModel::kEquilibriumPlane;
+  control::StiffnessLimits stiffness_limits;
+  bool explicit_stiffness_slope = false;            // false: M from the model's plane (stiffness_targets.hpp)
+  double stiffness_slope_kPa_per_rad = 0.0;         // M when explicit
+  SupervisorParams supervisor;
+
+  ControllerConfig() {
+    // Soft angle limits 5 deg inside the joint's +/-80 deg end stops.
+    mpc_limits.theta_min_rad = -1.309;
+    mpc_limits.theta_max_rad = 1.309;
+    // The equilibrium-plane model has a ~4 Hz pole pair; the filter's expansion of exp(A dt) needs short steps.
+    filter.gates.max_step_s = 0.005f;
+    pid.kp_per_kPa = 0.08f;
+    pid.ki_per_kPa_s = 0.8f;
+    pid.kd_s_per_kPa = 0.0f;
+    pid.derivative_filter_s = 0.005f;
+  }
+};
+
+enum class ConfigError : uint8_t {
+  kOk = 0,
+  kJointModel,      // model::validate() refused the joint parameters
+  kTiming,          // inner period outside (0, 5 ms] or MPC period outside 1..20 ticks
+  kDiscretization,  // the model could not be discretized at the MPC step
+  kMpc,             // the MPC refused weights, limits or settings
+  kPid,
+  kFilter,
+  kStiffness,
+  kSupervisor,
+  kLimits,          // a limit beyond what the firmware allows (firmware_limits.hpp)
+  kArmed,           // configuration changes only while disarmed
+};
+
+const char* to_string(ConfigError error);
+
+}  // namespace softjoint::joint

@@ -1,0 +1,243 @@
+#include "softjoint/joint/joint_controller.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace softjoint::joint {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+
+// A small plant that obeys the controller's own model structure: the joint is pulled towards the pressure
+// plane's equilibrium angle, the pressures follow the valve commands. Enough to prove the composition; the
+// nonlinear simulator tests the controller against real mismatch.
+struct LinearTestPlant {
+  model::JointParams joint;
+  double theta = 0.0, thetadot = 0.0, thetaddot = 0.0, p[2] = {20.0, 20.0};
+  double fill_rate_kPa_per_s = 400.0;
+
+  void step(const float u[2], double dt) {
+    for (int i = 0; i < 2; ++i) {
+      p[i] += fill_rate_kPa_per_s * static_cast<double>(u[i]) * dt;
+      if (p[i] < 0.0) p[i] = 0.0;
+    }
+    const double theta_e = joint.alpha1_rad + joint.alpha2_rad_per_kPa * p[0] + joint.alpha3_rad_per_kPa * p[1];
+    thetaddot = (joint.stiffness_Nm_per_rad * (theta_e - theta) - joint.damping_Nm_s_per_rad * thetadot) /
+                joint.inertia_kg_m2;
+    thetadot += thetaddot * dt;
+    theta += thetadot * dt;
+  }
+  TickInputs sense(uint64_t now_us) const {
+    TickInputs in;
+    in.now_us = now_us;
+    in.pressure_fresh = true;
+    in.pressure_kPa[0] = static_cast<float>(p[0]);
+    in.pressure_kPa[1] = static_cast<float>(p[1]);
+    in.imu_fresh = true;
+    const double r = 0.3, g = 9.80665;
+    in.imu.gyro_z_rad_per_s = static_cast<float>(thetadot);
+    in.imu.accel_x_m_per_s2 = static_cast<float>(-g * std::sin(theta) + r * thetaddot);
+    in.imu.accel_y_m_per_s2 = static_cast<float>(g * std::cos(theta) - r * thetadot * thetadot);
+    return in;
+  }
+};
+
+class JointControllerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config_.joint.stiffness_Nm_per_rad = 25.0;
+    plant_.joint = config_.joint;
+    ASSERT_EQ(controller_.configure(config_), ConfigError::kOk);
+  }
+  TickOutputs tick(TickInputs in) {
+    last_ = controller_.tick(in);
+    return last_;
+  }
+  // Runs the closed loop for `seconds`, refreshing the operator's sign of life every 100 ms.
+  void run(double seconds, bool operator_present = true) {
+    const int ticks = static_cast<int>(seconds * 1000.0 + 0.5);
+    for (int k = 0; k < ticks; ++k) {
+      now_us_ += 1000;
+      if (operator_present && now_us_ % 100000 == 0) controller_.operator_alive(now_us_);
+      tick(plant_.sense(now_us_));
+      plant_.step(last_.valve_command, 1e-3);
+    }
+  }
+  void arm_into(ControlMode mode) {
+    run(0.01);
+    ASSERT_EQ(controller_.arm(now_us_), CommandStatus::kAccepted);
+    ASSERT_EQ(controller_.set_mode(static_cast<uint8_t>(mode), now_us_), CommandStatus::kAccepted);
+  }
+  static bool venting(const TickOutputs& out) { return out.valve_command[0] == -1.0f && out.valve_command[1] == -1.0f; }
+
+  ControllerConfig config_;
+  JointController controller_;
+  LinearTestPlant plant_;
+  TickOutputs last_;
+  uint64_t now_us_ = 1000000;
+};
+
+TEST_F(JointControllerTest, ConfigureFinishesBootAndVentsWhileIdle) {
+  EXPECT_EQ(controller_.status().state, JointState::kBoot);  // status is refreshed by the first tick
+  run(0.005);
+  EXPECT_EQ(controller_.status().state, JointState::kIdle);
+  EXPECT_TRUE(venting(last_));
+}
+
+TEST_F(JointControllerTest, InvalidConfigurationIsRefusedAndChangesNothing) {
+  ControllerConfig bad = config_;
+  bad.joint.inertia_kg_m2 = -1.0;
+  EXPECT_EQ(controller_.configure(bad), ConfigError::kJointModel);
+  bad = config_;
+  bad.mpc_limits.pressure_max_kPa = 300.0;  // beyond the compiled limit
+  EXPECT_EQ(controller_.configure(bad), ConfigError::kLimits);
+  bad = config_;
+  bad.mpc_period_ticks = 0;
+  EXPECT_EQ(controller_.configure(bad), ConfigError::kTiming);
+  bad = config_;
+  bad.pid.kp_per_kPa = -1.0f;
+  EXPECT_EQ(controller_.configure(bad), ConfigError::kPid);
+  bad = config_;
+  bad.supervisor.over_pressure_kPa = 500.0f;
+  EXPECT_EQ(controller_.configure(bad), ConfigError::kSupervisor);
+  EXPECT_EQ(controller_.config().mpc_limits.pressure_max_kPa, config_.mpc_limits.pressure_max_kPa);
+  EXPECT_STREQ(to_string(ConfigError::kLimits), "a limit exceeds the firmware's compiled limits");
+}
+
+TEST_F(JointControllerTest, ArmingIsRefusedUntilTheSensorsReport) {
+  EXPECT_EQ(controller_.arm(now_us_), CommandStatus::kRefusedFaultStillActive);
+  run(0.005);
+  EXPECT_EQ(controller_.arm(now_us_), CommandStatus::kAccepted);
+  EXPECT_EQ(controller_.configure(config_), ConfigError::kArmed);
+}
+
+TEST_F(JointControllerTest, MpcModeReachesTheAngleGoal) {
+  arm_into(ControlMode::kPositionStiffnessMpc);
+  ASSERT_EQ(controller_.set_setpoint(static_cast<float>(30.0 * kDegToRad), 40.0f, now_us_), CommandStatus::kAccepted);
+  run(3.0);
+  EXPECT_EQ(controller_.status().state, JointState::kClosedLoop);
+  EXPECT_EQ(controller_.status().latched_faults, 0);
+  EXPECT_NEAR(plant_.theta, 30.0 * kDegToRad, 1.0 * kDegToRad);
+  EXPECT_NEAR(controller_.status().theta_rad, plant_.theta, 0.5 * kDegToRad);
+  // About 333 solves per second (every third tick).
+  EXPECT_NEAR(static_cast<double>(controller_.status().mpc_solves), 1000.0, 5.0);
+  // Bladder 0 on the outside of the bend sits at the stiffness pressure.
+  EXPECT_NEAR(plant_.p[0], 40.0, 5.0);
+}
+
+TEST_F(JointControllerTest, OutOfRangeSetpointsAreRefusedWithAReason) {
+  EXPECT_EQ(controller_.set_setpoint(3.0f, 40.0f, now_us_), CommandStatus::kRefusedOutOfRange);
+  EXPECT_EQ(controller_.set_setpoint(std::nanf(""), 40.0f, now_us_), CommandStatus::kRefusedOutOfRange);
+  EXPECT_EQ(controller_.set_setpoint(0.1f, 500.0f, now_us_), CommandStatus::kRefusedOutOfRange);
+  EXPECT_EQ(controller_.set_direct_pressures(10.0f, -5.0f, now_us_), CommandStatus::kRefusedOutOfRange);
+  EXPECT_EQ(controller_.status().theta_goal_rad, 0.0f);
+}
+
+TEST_F(JointControllerTest, DirectPressureModeTracksThePressures) {
+  arm_into(ControlMode::kDirectPressure);
+  ASSERT_EQ(controller_.set_direct_pressures(60.0f, 30.0f, now_us_), CommandStatus::kAccepted);
+  run(2.0);
+  EXPECT_NEAR(plant_.p[0], 60.0, 1.0);
+  EXPECT_NEAR(plant_.p[1], 30.0, 1.0);
+}
+
+TEST_F(JointControllerTest, CommandTimeoutVentsWithinTwoTicksAndLatches) {
+  arm_into(ControlMode::kDirectPressure);
+  controller_.set_direct_pressures(60.0f, 60.0f, now_us_);
+  const uint64_t last_command = now_us_;
+  run(0.4, /*operator_present=*/false);
+  EXPECT_EQ(controller_.status().latched_faults, 0);
+  // The timeout is 0.5 s: step tick by tick until it passes, then at most two more ticks may not vent.
+  while (now_us_ - last_command <= 500000) run(0.001, false);
+  run(0.002, false);
+  EXPECT_TRUE(venting(last_));
+  EXPECT_EQ(controller_.status().state, JointState::kFault);
+  EXPECT_TRUE(controller_.status().latched_faults & kFaultCommandTimeout);
+  // It stays latched until an explicit reset.
+  controller_.operator_alive(now_us_);
+  run(0.01);
+  EXPECT_EQ(controller_.status().state, JointState::kFault);
+  EXPECT_EQ(controller_.arm(now_us_), CommandStatus::kRefusedFaultLatched);
+  EXPECT_EQ(controller_.reset_faults(now_us_), CommandStatus::kAccepted);
+  run(0.002);
+  EXPECT_EQ(controller_.status().state, JointState::kIdle);
+}
+
+TEST_F(JointControllerTest, StalePressureSamplesVentWithinTwoTicks) {
+  arm_into(ControlMode::kDirectPressure);
+  controller_.set_direct_pressures(50.0f, 50.0f, now_us_);
+  run(0.5);
+  int ticks_until_vent = 0;
+  for (; ticks_until_vent < 10; ++ticks_until_vent) {
+    now_us_ += 1000;
+    TickInputs in = plant_.sense(now_us_);
+    in.pressure_fresh = false;  // the pressure sensors stopped
+    if (venting(tick(in))) break;
+  }
+  // max_sensor_age_s = 3 ms: the fourth tick without a sample sees it stale and vents in that tick.
+  EXPECT_LE(ticks_until_vent + 1, static_cast<int>(config_.supervisor.max_sensor_age_s * 1000.0f) + 2);
+  EXPECT_TRUE(controller_.status().latched_faults & kFaultPressureStale);
+  // The pressures come back, but the fault needs a reset.
+  run(0.01);
+  EXPECT_EQ(controller_.status().state, JointState::kFault);
+  EXPECT_EQ(controller_.reset_faults(now_us_), CommandStatus::kAccepted);
+}
+
+TEST_F(JointControllerTest, OverPressureVentsInTheSameTick) {
+  arm_into(ControlMode::kDirectPressure);
+  controller_.set_direct_pressures(50.0f, 50.0f, now_us_);
+  run(0.2);
+  now_us_ += 1000;
+  TickInputs in = plant_.sense(now_us_);
+  in.pressure_kPa[1] = 149.0f;
+  EXPECT_TRUE(venting(tick(in)));
+  EXPECT_TRUE(controller_.status().latched_faults & kFaultOverPressure);
+  // The reset is refused while the bladder is still over-pressured.
+  EXPECT_EQ(controller_.reset_faults(now_us_), CommandStatus::kRefusedFaultStillActive);
+}
+
+TEST_F(JointControllerTest, NonFiniteImuSampleVentsInTheSameTick) {
+  arm_into(ControlMode::kPositionStiffnessMpc);
+  run(0.2);
+  now_us_ += 1000;
+  TickInputs in = plant_.sense(now_us_);
+  in.imu.gyro_z_rad_per_s = std::nanf("");
+  EXPECT_TRUE(venting(tick(in)));
+  EXPECT_TRUE(controller_.status().latched_faults & kFaultNonFinite);
+  EXPECT_TRUE(std::isfinite(controller_.status().theta_rad));
+}
+
+TEST_F(JointControllerTest, EmergencyStopVentsAtTheNextTick) {
+  arm_into(ControlMode::kPositionStiffnessMpc);
+  controller_.set_setpoint(0.3f, 40.0f, now_us_);
+  run(0.5);
+  EXPECT_FALSE(venting(last_));
+  controller_.emergency_stop();
+  run(0.001);
+  EXPECT_TRUE(venting(last_));
+  EXPECT_EQ(controller_.status().latched_faults, kFaultEmergencyStop);
+}
+
+TEST_F(JointControllerTest, TheBaselineModeIsNotAJointMode) {
+  run(0.01);
+  controller_.arm(now_us_);
+  EXPECT_EQ(controller_.set_mode(static_cast<uint8_t>(ControlMode::kBaselineMpc), now_us_),
+            CommandStatus::kRefusedInvalidMode);
+  EXPECT_EQ(controller_.set_mode(200, now_us_), CommandStatus::kRefusedInvalidMode);
+}
+
+TEST_F(JointControllerTest, HoldPressuresModeKeepsThePressuresOfItsEntry) {
+  arm_into(ControlMode::kDirectPressure);
+  controller_.set_direct_pressures(70.0f, 35.0f, now_us_);
+  run(1.5);
+  ASSERT_EQ(controller_.set_mode(static_cast<uint8_t>(ControlMode::kHoldPressures), now_us_), CommandStatus::kAccepted);
+  controller_.set_direct_pressures(10.0f, 10.0f, now_us_);  // ignored by this mode
+  run(1.0);
+  EXPECT_NEAR(plant_.p[0], 70.0, 1.5);
+  EXPECT_NEAR(plant_.p[1], 35.0, 1.5);
+}
+
+}  // namespace
+}  // namespace softjoint::joint
