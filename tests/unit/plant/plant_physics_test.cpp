@@ -296,3 +296,33 @@ TEST(PlantPhysics, GravityIsAnInvertedPendulumAtThetaZeroUp) {
 
 }  // namespace
 }  // namespace softjoint::sim
+
+namespace softjoint::sim {
+namespace {
+
+TEST(PlantPhysics, IdealPressureHoldsExactlyAndHandsBackConsistently) {
+  const PlantParams p = test::nominal({"polytropic_index=1.0", "valve_leak_fraction=0"});
+  Plant plant(p, 2);
+  plant.set_ideal_pressure(0, 80e3);
+  plant.set_valve_commands(-1.0f, 0.0f);  // the valve cannot move a held pressure
+  plant.advance(0.5);
+  EXPECT_DOUBLE_EQ(plant.truth().pressure_Pa[0], 80e3);
+  plant.set_valve_commands(0.0f, 0.0f);
+  plant.advance(0.1);
+  plant.clear_ideal_pressure(0);
+  // The bookkeeping restarts from the air now in the bladder ...
+  const double rt = p.gas_constant_J_per_kg_K * p.gas_temperature_K;
+  PlantTruth t = plant.truth();
+  EXPECT_NEAR(t.air_mass_kg[0], (t.pressure_Pa[0] + p.atmospheric_pressure_Pa) * t.volume_m3[0] / rt, 1e-12);
+  // ... and the bladder is a gas volume again: filling raises the pressure, the mass stays consistent.
+  plant.set_valve_commands(1.0f, 0.0f);
+  plant.advance(0.1);
+  t = plant.truth();
+  EXPECT_GT(t.pressure_Pa[0], 85e3);
+  EXPECT_NEAR(t.air_mass_kg[0] / ((t.pressure_Pa[0] + p.atmospheric_pressure_Pa) * t.volume_m3[0] / rt), 1.0, 1e-6);
+  EXPECT_NEAR(plant.time_s(), 0.7, 1e-9);
+  EXPECT_DOUBLE_EQ(plant.params().polytropic_index, 1.0);
+}
+
+}  // namespace
+}  // namespace softjoint::sim
