@@ -26,13 +26,14 @@ Mat3<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
 // The model's thetaddot at the state x (without the process noise).
 template <typename Scalar>
 Scalar model_accel(const JointFilterParams<Scalar>& p, const G3<Scalar>& g, Scalar drive) {
-  return p.accel_from_theta_per_s2 * g.x[kJointTheta] + p.accel_from_thetadot_per_s * g.x[kJointThetaDot] + drive;
+  return p.accel_from_theta_per_s2 * g.x[kJointTheta] + p.accel_from_thetadot_per_s * g.x[kJointThetaDot] +
+         drive;
 }
 
 // x' = A x + [0; 1] drive on [theta, thetadot], A = [[0, 1], [a0, a1]], discretized by exp(A dt) to second
 // order: F2 = I + A dt + A^2 dt^2/2 with A^2 = [[a0, a1], [a0 a1, a0 + a1^2]], G = (I dt + A dt^2/2) [0; 1].
-// The neglected third-order term is (rho dt)^3 / 6 with rho dt <= 0.5 (validate), far below the noise at 1 kHz.
-// Q is the white-acceleration model's exact covariance for A = [[0, 1], [0, 0]]; the coupling through
+// The neglected third-order term is (rho dt)^3 / 6 with rho dt <= 0.5 (validate), far below the noise at
+// 1 kHz. Q is the white-acceleration model's exact covariance for A = [[0, 1], [0, 0]]; the coupling through
 // a0, a1 changes it only at order dt^2 relative.
 template <typename Scalar>
 void predict_in_place(G3<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
@@ -48,7 +49,8 @@ void predict_in_place(G3<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar 
   g.x[kJointTheta] = F[0][0] * theta + F[0][1] * rate + G[0] * drive;
   g.x[kJointThetaDot] = F[1][0] * theta + F[1][1] * rate + G[1] * drive;
 
-  const Scalar qa = p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
+  const Scalar qa =
+      p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
   const Scalar qb = p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s * p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s;
   const Scalar Q[3][3] = {{qa * dt * dt * dt / Scalar(3), qa * h2, Scalar(0)},
                           {qa * h2, qa * dt, Scalar(0)},
@@ -78,9 +80,13 @@ std::uint16_t gyro_update(G3<Scalar>& g, RejectionCounters& rejected, const Join
   const Scalar nu = z - g.x[kJointThetaDot] - g.x[kJointBias];
   const Scalar r = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz * p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / dt;
   switch (detail::scalar_update(g, H, nu, r, p.gates.innovation_gate_chi2)) {
-    case detail::UpdateResult::kApplied: return kGyroUsed;
-    case detail::UpdateResult::kGated: ++rejected.gyro_gated; return kGyroGated;
-    case detail::UpdateResult::kDegenerate: return 0;  // P is broken; the health check repairs it
+    case detail::UpdateResult::kApplied:
+      return kGyroUsed;
+    case detail::UpdateResult::kGated:
+      ++rejected.gyro_gated;
+      return kGyroGated;
+    case detail::UpdateResult::kDegenerate:
+      return 0;  // P is broken; the health check repairs it
   }
   return 0;
 }
@@ -109,7 +115,7 @@ std::uint16_t accel_update(G3<Scalar>& g, RejectionCounters& rejected, const Joi
   }
   const Scalar sin_t = std::sin(theta);
   const Scalar cos_t = std::cos(theta);
-  const Scalar u = grav * sin_t - r * accel;               // -f_x predicted
+  const Scalar u = grav * sin_t - r * accel;                // -f_x predicted
   const Scalar v = grav * cos_t - r * thetadot * thetadot;  // f_y predicted
   const Scalar n2 = u * u + v * v;
   if (!(n2 > Scalar(0.25) * grav * grav)) {  // the predicted specific force is too small to carry an angle
@@ -122,19 +128,24 @@ std::uint16_t accel_update(G3<Scalar>& g, RejectionCounters& rejected, const Joi
   const Scalar nu = detail::wrap_angle(accel_angle_rad(fx, fy) - std::atan2(u, v));
   // Isotropic accelerometer noise sigma_f turns into sigma_f / |f| of angle; an unmodelled tangential
   // acceleration e moves -f_x by r e, and the angle by v r e / |f|^2.
-  const Scalar sigma_f2 = p.noise.accel_noise_m_per_s2_per_sqrt_Hz * p.noise.accel_noise_m_per_s2_per_sqrt_Hz / dt;
+  const Scalar sigma_f2 =
+      p.noise.accel_noise_m_per_s2_per_sqrt_Hz * p.noise.accel_noise_m_per_s2_per_sqrt_Hz / dt;
   // A relative error in the model's coefficients scales its two terms, which nearly cancel in quasi-static
   // motion; so the error scales with their magnitudes, not with the (small) net acceleration.
-  const Scalar e_prop = p.unmodelled_accel_fraction *
-                        (std::abs(accel - p.accel_from_thetadot_per_s * thetadot) +
-                         std::abs(p.accel_from_thetadot_per_s * thetadot));
+  const Scalar e_prop =
+      p.unmodelled_accel_fraction * (std::abs(accel - p.accel_from_thetadot_per_s * thetadot) +
+                                     std::abs(p.accel_from_thetadot_per_s * thetadot));
   const Scalar sigma_e2 = p.unmodelled_accel_rad_per_s2 * p.unmodelled_accel_rad_per_s2 + e_prop * e_prop;
   const Scalar lever = r * v / n2;
   const Scalar var = sigma_f2 / n2 + lever * lever * sigma_e2;
   switch (detail::scalar_update(g, H, nu, var, p.gates.innovation_gate_chi2)) {
-    case detail::UpdateResult::kApplied: return kAccelUsed;
-    case detail::UpdateResult::kGated: ++rejected.accel_gated; return kAccelGated;
-    case detail::UpdateResult::kDegenerate: return 0;
+    case detail::UpdateResult::kApplied:
+      return kAccelUsed;
+    case detail::UpdateResult::kGated:
+      ++rejected.accel_gated;
+      return kAccelGated;
+    case detail::UpdateResult::kDegenerate:
+      return 0;
   }
   return 0;
 }
@@ -150,8 +161,8 @@ JointFilterOutput<Scalar> output_of(const JointFilterState<Scalar>& s, std::uint
   return out;
 }
 
-// Stores g into the state if it is healthy; otherwise falls back to the estimate before the step (zero if that
-// was corrupt too) with the initial covariance. Returns whether a repair was needed.
+// Stores g into the state if it is healthy; otherwise falls back to the estimate before the step (zero if
+// that was corrupt too) with the initial covariance. Returns whether a repair was needed.
 template <typename Scalar>
 bool commit(JointFilterState<Scalar>& s, const JointFilterParams<Scalar>& p, const G3<Scalar>& g) {
   if (detail::healthy(g)) {
@@ -223,7 +234,8 @@ bool joint_filter_predict(JointFilterState<Scalar>& state, const JointFilterPara
 }
 
 template <typename Scalar>
-JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
+JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state,
+                                            const JointFilterParams<Scalar>& params,
                                             const JointFilterInput<Scalar>& input, Scalar dt_s) {
   const Scalar drive = input.drive_rad_per_s2;
   if (!inputs_acceptable(params, drive, dt_s)) {
@@ -239,11 +251,11 @@ JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state, con
   return output_of(state, flags);
 }
 
-#define SOFTJOINT_INSTANTIATE_JOINT_FILTER(S)                                                                    \
-  template FilterParamsStatus validate(const JointFilterParams<S>&);                                            \
-  template JointFilterState<S> joint_filter_reset(const JointFilterParams<S>&, S, S, S);                        \
-  template bool joint_filter_predict(JointFilterState<S>&, const JointFilterParams<S>&, S, S);                  \
-  template JointFilterOutput<S> joint_filter_step(JointFilterState<S>&, const JointFilterParams<S>&,            \
+#define SOFTJOINT_INSTANTIATE_JOINT_FILTER(S)                                                        \
+  template FilterParamsStatus validate(const JointFilterParams<S>&);                                 \
+  template JointFilterState<S> joint_filter_reset(const JointFilterParams<S>&, S, S, S);             \
+  template bool joint_filter_predict(JointFilterState<S>&, const JointFilterParams<S>&, S, S);       \
+  template JointFilterOutput<S> joint_filter_step(JointFilterState<S>&, const JointFilterParams<S>&, \
                                                   const JointFilterInput<S>&, S);
 SOFTJOINT_INSTANTIATE_JOINT_FILTER(float)
 SOFTJOINT_INSTANTIATE_JOINT_FILTER(double)

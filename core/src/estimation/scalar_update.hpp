@@ -76,10 +76,11 @@ enum class UpdateResult { kApplied, kGated, kDegenerate };
 
 // One scalar measurement z = H x + v, var(v) = r, given the innovation nu = z - h(x). Refuses the sample when
 // nu^2 / S exceeds gate_chi2. The covariance update is Joseph's form, (I - K H) P (I - K H)' + K r K', which
-// stays symmetric positive semi-definite under rounding (the short form P - K H P does not in float), and it is
-// symmetrized so that rounding cannot make P' != P.
+// stays symmetric positive semi-definite under rounding (the short form P - K H P does not in float), and it
+// is symmetrized so that rounding cannot make P' != P.
 template <typename Scalar, int N>
-UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar nu, Scalar r, Scalar gate_chi2) {
+UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar nu, Scalar r,
+                           Scalar gate_chi2) {
   Scalar PH[N];
   Scalar S = r;
   for (int i = 0; i < N; ++i) {

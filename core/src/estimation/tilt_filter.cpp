@@ -47,8 +47,8 @@ std::uint16_t pick_rate(RejectionCounters& rejected, const TiltFilterParams<Scal
 }
 
 template <typename Scalar>
-void predict_in_place(detail::Gaussian<Scalar, kTiltStates>& g, const TiltFilterParams<Scalar>& p, Scalar rate,
-                      bool gyro_held, Scalar dt) {
+void predict_in_place(detail::Gaussian<Scalar, kTiltStates>& g, const TiltFilterParams<Scalar>& p,
+                      Scalar rate, bool gyro_held, Scalar dt) {
   g.x[kTiltTheta] += dt * (rate - g.x[kTiltBias]);
   const Scalar F[2][2] = {{Scalar(1), -dt}, {Scalar(0), Scalar(1)}};
   const Scalar ng = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz;
@@ -82,9 +82,13 @@ std::uint16_t accel_update(detail::Gaussian<Scalar, kTiltStates>& gs, RejectionC
   const Scalar extra = p.extra_accel_angle_sigma_rad;
   const Scalar var = na * na / (dt * g * g) + extra * extra;
   switch (detail::scalar_update(gs, H, nu, var, p.gates.innovation_gate_chi2)) {
-    case detail::UpdateResult::kApplied: return kAccelUsed;
-    case detail::UpdateResult::kGated: ++rejected.accel_gated; return kAccelGated;
-    case detail::UpdateResult::kDegenerate: return 0;  // P is broken; the health check repairs it
+    case detail::UpdateResult::kApplied:
+      return kAccelUsed;
+    case detail::UpdateResult::kGated:
+      ++rejected.accel_gated;
+      return kAccelGated;
+    case detail::UpdateResult::kDegenerate:
+      return 0;  // P is broken; the health check repairs it
   }
   return 0;
 }
@@ -122,8 +126,9 @@ TiltFilterState<Scalar> tilt_filter_reset(const TiltFilterParams<Scalar>& params
 }
 
 template <typename Scalar>
-TiltFilterOutput<Scalar> tilt_filter_step(TiltFilterState<Scalar>& state, const TiltFilterParams<Scalar>& params,
-                                          const ImuSample& sample, Scalar dt_s) {
+TiltFilterOutput<Scalar> tilt_filter_step(TiltFilterState<Scalar>& state,
+                                          const TiltFilterParams<Scalar>& params, const ImuSample& sample,
+                                          Scalar dt_s) {
   if (!detail::step_acceptable(dt_s, params.gates.max_step_s)) {
     ++state.rejected.bad_step;
     return output_of(state, kStepSkipped);
@@ -147,10 +152,10 @@ TiltFilterOutput<Scalar> tilt_filter_step(TiltFilterState<Scalar>& state, const 
   return output_of(state, flags);
 }
 
-#define SOFTJOINT_INSTANTIATE_TILT_FILTER(S)                                                                     \
-  template FilterParamsStatus validate(const TiltFilterParams<S>&);                                             \
-  template TiltFilterState<S> tilt_filter_reset(const TiltFilterParams<S>&, S, S);                              \
-  template TiltFilterOutput<S> tilt_filter_step(TiltFilterState<S>&, const TiltFilterParams<S>&,                \
+#define SOFTJOINT_INSTANTIATE_TILT_FILTER(S)                                                     \
+  template FilterParamsStatus validate(const TiltFilterParams<S>&);                              \
+  template TiltFilterState<S> tilt_filter_reset(const TiltFilterParams<S>&, S, S);               \
+  template TiltFilterOutput<S> tilt_filter_step(TiltFilterState<S>&, const TiltFilterParams<S>&, \
                                                 const ImuSample&, S);
 SOFTJOINT_INSTANTIATE_TILT_FILTER(float)
 SOFTJOINT_INSTANTIATE_TILT_FILTER(double)

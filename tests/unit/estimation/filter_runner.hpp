@@ -31,7 +31,8 @@ template <typename Scalar>
 JointFilterParams<Scalar> matched_joint_params(const ImuNoise& noise, const ModelView& view) {
   JointFilterParams<Scalar> p;
   p.noise.gyro_noise_rad_per_s_per_sqrt_Hz = static_cast<Scalar>(noise.gyro_noise_rad_per_s_per_sqrt_Hz);
-  p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s = static_cast<Scalar>(noise.gyro_bias_walk_rad_per_s_per_sqrt_s);
+  p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s =
+      static_cast<Scalar>(noise.gyro_bias_walk_rad_per_s_per_sqrt_s);
   p.noise.accel_noise_m_per_s2_per_sqrt_Hz = static_cast<Scalar>(noise.accel_noise_m_per_s2_per_sqrt_Hz);
   p.lever_arm_m = static_cast<Scalar>(noise.lever_arm_m);
   const double wn = view.natural_frequency_rad_per_s;
@@ -45,14 +46,16 @@ template <typename Scalar>
 TiltFilterParams<Scalar> matched_tilt_params(const ImuNoise& noise) {
   TiltFilterParams<Scalar> p;
   p.noise.gyro_noise_rad_per_s_per_sqrt_Hz = static_cast<Scalar>(noise.gyro_noise_rad_per_s_per_sqrt_Hz);
-  p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s = static_cast<Scalar>(noise.gyro_bias_walk_rad_per_s_per_sqrt_s);
+  p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s =
+      static_cast<Scalar>(noise.gyro_bias_walk_rad_per_s_per_sqrt_s);
   p.noise.accel_noise_m_per_s2_per_sqrt_Hz = static_cast<Scalar>(noise.accel_noise_m_per_s2_per_sqrt_Hz);
   return p;
 }
 
 // Both filters start where the first accelerometer sample says, at rest, with zero bias.
 template <typename Scalar>
-Trace run_joint_filter(const SimRun& run, const std::vector<double>& drive, const JointFilterParams<Scalar>& params) {
+Trace run_joint_filter(const SimRun& run, const std::vector<double>& drive,
+                       const JointFilterParams<Scalar>& params) {
   Trace t;
   const ImuSample& first = run.imu.front();
   auto s = joint_filter_reset(params, accel_angle_rad(static_cast<Scalar>(first.accel_x_m_per_s2),
@@ -68,7 +71,8 @@ Trace run_joint_filter(const SimRun& run, const std::vector<double>& drive, cons
       out = joint_filter_step(s, params, in, dt);
     }
     t.theta_error_rad.push_back(static_cast<double>(out.theta_rad) - run.truth[k].theta_rad);
-    t.bias_error_rad_per_s.push_back(static_cast<double>(out.gyro_bias_rad_per_s) - run.truth[k].gyro_bias_rad_per_s);
+    t.bias_error_rad_per_s.push_back(static_cast<double>(out.gyro_bias_rad_per_s) -
+                                     run.truth[k].gyro_bias_rad_per_s);
     t.theta_sigma_rad.push_back(static_cast<double>(out.theta_sigma_rad));
     if (k % 50 == 0 && !symmetric_positive_definite(s.P)) ++t.covariance_not_spd;
   }
@@ -90,7 +94,8 @@ Trace run_tilt_filter(const SimRun& run, const TiltFilterParams<Scalar>& params)
       out = tilt_filter_step(s, params, run.imu[k], dt);
     }
     t.theta_error_rad.push_back(static_cast<double>(out.theta_rad) - run.truth[k].theta_rad);
-    t.bias_error_rad_per_s.push_back(static_cast<double>(out.gyro_bias_rad_per_s) - run.truth[k].gyro_bias_rad_per_s);
+    t.bias_error_rad_per_s.push_back(static_cast<double>(out.gyro_bias_rad_per_s) -
+                                     run.truth[k].gyro_bias_rad_per_s);
     t.theta_sigma_rad.push_back(static_cast<double>(out.theta_sigma_rad));
     if (k % 50 == 0 && !symmetric_positive_definite(s.P)) ++t.covariance_not_spd;
   }

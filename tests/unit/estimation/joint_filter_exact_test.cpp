@@ -48,15 +48,20 @@ TEST(JointFilterParams, EachBadValueIsNamed) {
   check([](P& p) { p.noise.gyro_noise_rad_per_s_per_sqrt_Hz = kNaN; }, FilterParamsStatus::kNonFinite);
   check([](P& p) { p.lever_arm_m = kNaN; }, FilterParamsStatus::kNonFinite);
   check([](P& p) { p.gates.max_step_s = kNaN; }, FilterParamsStatus::kNonFinite);
-  check([](P& p) { p.noise.gyro_noise_rad_per_s_per_sqrt_Hz = 0.0; }, FilterParamsStatus::kNonPositiveGyroNoise);
-  check([](P& p) { p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s = -1e-6; }, FilterParamsStatus::kNegativeBiasWalk);
-  check([](P& p) { p.noise.accel_noise_m_per_s2_per_sqrt_Hz = 0.0; }, FilterParamsStatus::kNonPositiveAccelNoise);
-  check([](P& p) { p.accel_process_noise_rad_per_s2_per_sqrt_Hz = -1.0; }, FilterParamsStatus::kNegativeProcessNoise);
+  check([](P& p) { p.noise.gyro_noise_rad_per_s_per_sqrt_Hz = 0.0; },
+        FilterParamsStatus::kNonPositiveGyroNoise);
+  check([](P& p) { p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s = -1e-6; },
+        FilterParamsStatus::kNegativeBiasWalk);
+  check([](P& p) { p.noise.accel_noise_m_per_s2_per_sqrt_Hz = 0.0; },
+        FilterParamsStatus::kNonPositiveAccelNoise);
+  check([](P& p) { p.accel_process_noise_rad_per_s2_per_sqrt_Hz = -1.0; },
+        FilterParamsStatus::kNegativeProcessNoise);
   check([](P& p) { p.unmodelled_accel_fraction = -0.1; }, FilterParamsStatus::kNegativeProcessNoise);
   check([](P& p) { p.lever_arm_m = -0.3; }, FilterParamsStatus::kNegativeLeverArm);
   check([](P& p) { p.gates.gravity_m_per_s2 = 0.0; }, FilterParamsStatus::kNonPositiveGravity);
   check([](P& p) { p.gates.gyro_limit_rad_per_s = 0.0; }, FilterParamsStatus::kNonPositiveGyroLimit);
-  check([](P& p) { p.gates.accel_norm_tolerance_m_per_s2 = 0.0; }, FilterParamsStatus::kNonPositiveAccelTolerance);
+  check([](P& p) { p.gates.accel_norm_tolerance_m_per_s2 = 0.0; },
+        FilterParamsStatus::kNonPositiveAccelTolerance);
   check([](P& p) { p.gates.innovation_gate_chi2 = 0.5; }, FilterParamsStatus::kGateTooSmall);
   check([](P& p) { p.gates.max_step_s = 0.0; }, FilterParamsStatus::kNonPositiveMaxStep);
   check([](P& p) { p.initial_bias_sigma_rad_per_s = 0.0; }, FilterParamsStatus::kNonPositiveInitialSigma);
@@ -69,7 +74,8 @@ TEST(JointFilterParams, ReasonsAreReadable) {
   EXPECT_STREQ(to_string(FilterParamsStatus::kOk), "ok");
   EXPECT_NE(std::strstr(to_string(FilterParamsStatus::kStepTooLongForModel), "max_step_s"), nullptr);
   EXPECT_NE(std::strstr(to_string(FilterParamsStatus::kNegativeLeverArm), "lever arm"), nullptr);
-  EXPECT_STRNE(to_string(FilterParamsStatus::kNonPositiveGyroNoise), to_string(FilterParamsStatus::kNonPositiveAccelNoise));
+  EXPECT_STRNE(to_string(FilterParamsStatus::kNonPositiveGyroNoise),
+               to_string(FilterParamsStatus::kNonPositiveAccelNoise));
 }
 
 TEST(JointFilter, ResetUsesInitialSigmas) {
@@ -110,8 +116,8 @@ TEST(JointFilter, PredictMatchesHandComputation) {
   EXPECT_EQ(s.P(1, 0), s.P(0, 1));
 }
 
-// Reference EKF update in the textbook form x + K nu, P - K S K' (the filter uses Joseph's form, equal in exact
-// arithmetic), on plain arrays.
+// Reference EKF update in the textbook form x + K nu, P - K S K' (the filter uses Joseph's form, equal in
+// exact arithmetic), on plain arrays.
 struct Ref {
   double x[3];
   double P[3][3];
@@ -173,16 +179,21 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
   }
   const double g = params.gates.gravity_m_per_s2, r = 0.3;
   const double accel = -4.0 * ref.x[0] - 2.0 * ref.x[1] + drive;
-  const double fx = -g * std::sin(ref.x[0]) + r * accel, fy = g * std::cos(ref.x[0]) - r * ref.x[1] * ref.x[1];
+  const double fx = -g * std::sin(ref.x[0]) + r * accel,
+               fy = g * std::cos(ref.x[0]) - r * ref.x[1] * ref.x[1];
   const double f2 = fx * fx + fy * fy;
   const double terms = std::fabs(-4.0 * ref.x[0] + drive) + std::fabs(-2.0 * ref.x[1]);
   const double sigma_e2 = 0.3 * 0.3 + 0.1 * terms * 0.1 * terms;
   const double r_acc = 0.02 * 0.02 / dt / f2 + (r * fy / f2) * (r * fy / f2) * sigma_e2;
-  ref.update(h_acc, std::atan2(static_cast<double>(0.95f), static_cast<double>(9.70f)) - predicted_accel_angle(params, ref.x, drive), r_acc);
+  ref.update(h_acc,
+             std::atan2(static_cast<double>(0.95f), static_cast<double>(9.70f)) -
+                 predicted_accel_angle(params, ref.x, drive),
+             r_acc);
 
   for (int i = 0; i < 3; ++i) {
     EXPECT_NEAR(s.x(i), ref.x[i], 1e-9) << i;
-    for (int j = 0; j < 3; ++j) EXPECT_NEAR(s.P(i, j), ref.P[i][j], 1e-12 + 1e-7 * std::fabs(ref.P[i][j])) << i << j;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(s.P(i, j), ref.P[i][j], 1e-12 + 1e-7 * std::fabs(ref.P[i][j])) << i << j;
   }
   EXPECT_DOUBLE_EQ(out.theta_rad, s.x(kJointTheta));
   EXPECT_DOUBLE_EQ(out.thetadot_rad_per_s, s.x(kJointThetaDot));
@@ -259,7 +270,8 @@ TEST(JointFilterRejection, ImplausibleSamplesAreCountedAndLeaveThePrediction) {
   EXPECT_EQ(s.rejected.gyro_out_of_range, 1u);
   EXPECT_EQ(s.rejected.accel_norm_out_of_range, 1u);
 
-  // Plausible in range but far outside the innovation gate: a 2 rad/s gyro jump and a 20 deg angle jump at |f| = g.
+  // Plausible in range but far outside the innovation gate: a 2 rad/s gyro jump and a 20 deg angle jump at
+  // |f| = g.
   auto s2 = s0;
   JointFilterInput<double> jump = at_rest(0.2 + 20.0 * synth::kDeg);
   jump.imu.gyro_z_rad_per_s = 2.0f;

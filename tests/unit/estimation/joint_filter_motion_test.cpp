@@ -2,19 +2,19 @@
 // injected faults, and the 3-state filter against the 2-state one during fast motion.
 //
 // The bounds. The paper holds the angle within 1 deg and tracks steps within 2 deg (PLANT.md, "Published
-// figures"); the estimator may take at most a quarter of that 2 deg budget, so after the first second (start-up
-// convergence from an unknown bias) the 3-state filter must keep
+// figures"); the estimator may take at most a quarter of that 2 deg budget, so after the first second
+// (start-up convergence from an unknown bias) the 3-state filter must keep
 //     RMS angle error <= 0.5 deg   and   largest angle error <= 1.0 deg
-// while given a model that is 10 % off in natural frequency and 20 % off in damping (a plausible identification
-// error) with noisy pressure readings, at PLANT.md's worst-case sensor noise. For comparison, the noise alone
-// limits the error to ~0.02 deg (gyro 0.01 deg/s/sqrt(Hz) against accelerometer 400 ug/sqrt(Hz):
-// sqrt(N_g N_a) = sqrt(1.75e-4 * 4e-4) rad); what the bound covers is the link acceleration the model mispredicts
-// (r = 0.3 m turns 1 rad/s^2 into 1.75 deg of accelerometer angle). Measured on these runs: 0.03-0.33 deg RMS,
-// at most 0.62 deg.
-// The gyro bias (3 deg/s, random walk) must be learned within 0.1 deg/s after 3 s of the step sequence: such an
-// error integrates into 0.2 deg over a 2 s stretch in which the accelerometer is refused, still inside the angle
-// budget (measured: at most 0.05 deg/s). During sustained fast motion the mispredicted acceleration leaks into
-// the bias; there it must stay within 0.3 deg/s (a tenth of the bias; measured at most 0.2 deg/s).
+// while given a model that is 10 % off in natural frequency and 20 % off in damping (a plausible
+// identification error) with noisy pressure readings, at PLANT.md's worst-case sensor noise. For comparison,
+// the noise alone limits the error to ~0.02 deg (gyro 0.01 deg/s/sqrt(Hz) against accelerometer 400
+// ug/sqrt(Hz): sqrt(N_g N_a) = sqrt(1.75e-4 * 4e-4) rad); what the bound covers is the link acceleration the
+// model mispredicts (r = 0.3 m turns 1 rad/s^2 into 1.75 deg of accelerometer angle). Measured on these runs:
+// 0.03-0.33 deg RMS, at most 0.62 deg. The gyro bias (3 deg/s, random walk) must be learned within 0.1 deg/s
+// after 3 s of the step sequence: such an error integrates into 0.2 deg over a 2 s stretch in which the
+// accelerometer is refused, still inside the angle budget (measured: at most 0.05 deg/s). During sustained
+// fast motion the mispredicted acceleration leaks into the bias; there it must stay within 0.3 deg/s (a tenth
+// of the bias; measured at most 0.2 deg/s).
 #include <gtest/gtest.h>
 
 #include <limits>
@@ -118,9 +118,18 @@ TEST(JointFilterMotion, InjectedFaultsAreCountedAndDoNotHurt) {
   std::uint32_t nan_gyro = 0, gyro_spikes = 0, accel_spikes = 0;
   for (std::size_t k = 1500; k < run.imu.size(); k += 97) {  // ~1 % of the samples, after start-up
     switch ((k / 97) % 3) {
-      case 0: run.imu[k].gyro_z_rad_per_s = nan; ++nan_gyro; break;
-      case 1: run.imu[k].gyro_z_rad_per_s = 30.0f; ++gyro_spikes; break;   // beyond the 20 rad/s limit
-      default: run.imu[k].accel_x_m_per_s2 += 40.0f; ++accel_spikes; break;  // a 4 g knock
+      case 0:
+        run.imu[k].gyro_z_rad_per_s = nan;
+        ++nan_gyro;
+        break;
+      case 1:
+        run.imu[k].gyro_z_rad_per_s = 30.0f;
+        ++gyro_spikes;
+        break;  // beyond the 20 rad/s limit
+      default:
+        run.imu[k].accel_x_m_per_s2 += 40.0f;
+        ++accel_spikes;
+        break;  // a 4 g knock
     }
   }
   const Trace t = run_joint_filter(run, drive, matched_joint_params<double>(noise, kModel));

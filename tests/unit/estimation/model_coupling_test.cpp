@@ -1,7 +1,7 @@
 // The bridge from the 4-state joint model to the joint filter's model terms.
-#include <gtest/gtest.h>
-
 #include "softjoint/estimation/model_coupling.hpp"
+
+#include <gtest/gtest.h>
 
 namespace softjoint::estimation {
 namespace {
@@ -33,7 +33,8 @@ TEST(ModelCoupling, AppliedRowMakesTheFilterPredictTheModel) {
   EXPECT_DOUBLE_EQ(p.accel_from_thetadot_per_s, -25.0);
   // rho = 25 1/s: the default 20 ms step is at the limit of 0.5 and still accepted.
   EXPECT_EQ(validate(p), FilterParamsStatus::kOk);
-  // The filter's prediction of thetadot over a short step follows the model: thetadot' = -25 thetadot + drive.
+  // The filter's prediction of thetadot over a short step follows the model: thetadot' = -25 thetadot +
+  // drive.
   auto s = joint_filter_reset(p, 0.0, 1.0);
   const double drive = row.drive_rad_per_s2(0.0, 0.0, 10.0, 0.0);
   ASSERT_TRUE(joint_filter_predict(s, p, drive, 0.001));

@@ -1,14 +1,15 @@
-// Consistency of both filters over a Monte Carlo run: the truth is drawn from exactly the stochastic model each
-// filter assumes (same noise densities, initial state drawn from the filter's initial covariance), so the
-// normalized estimation error squared e' P^-1 e must be chi-square with dim(x) degrees of freedom. Averaged over
-// 50 runs, the 95 % interval is chi2inv({0.025, 0.975}, 50 d) / 50 (test_support.hpp).
+// Consistency of both filters over a Monte Carlo run: the truth is drawn from exactly the stochastic model
+// each filter assumes (same noise densities, initial state drawn from the filter's initial covariance), so
+// the normalized estimation error squared e' P^-1 e must be chi-square with dim(x) degrees of freedom.
+// Averaged over 50 runs, the 95 % interval is chi2inv({0.025, 0.975}, 50 d) / 50 (test_support.hpp).
 //
-// Checked at 150 instants (every 20 ms from 0.1 s to 3.08 s). The main check: the average over all instants and
-// runs must lie inside the interval (that interval is for one instant, so this is loose against noise, yet a
-// filter that believes its sensors twice as good as they are lands far outside: DetectsAnOverconfidentFilter).
-// Each instant's average is inside with probability 0.95 for a correct filter, but neighbouring instants share
-// most of their errors, so the fraction inside swings widely between seeds (0.71-1.0 over 7 seeds tried, grand
-// means 2.87-3.39 for d = 3 and 1.66-2.11 for d = 2); the test asks for two thirds.
+// Checked at 150 instants (every 20 ms from 0.1 s to 3.08 s). The main check: the average over all instants
+// and runs must lie inside the interval (that interval is for one instant, so this is loose against noise,
+// yet a filter that believes its sensors twice as good as they are lands far outside:
+// DetectsAnOverconfidentFilter). Each instant's average is inside with probability 0.95 for a correct filter,
+// but neighbouring instants share most of their errors, so the fraction inside swings widely between seeds
+// (0.71-1.0 over 7 seeds tried, grand means 2.87-3.39 for d = 3 and 1.66-2.11 for d = 2); the test asks for
+// two thirds.
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
@@ -76,7 +77,8 @@ TEST(JointFilterNees, ConsistentOverMonteCarloRuns) {
   const JointFilterParams<double> p = nees_joint_params();
   ASSERT_EQ(validate(p), FilterParamsStatus::kOk);
   const double a0 = p.accel_from_theta_per_s2, a1 = p.accel_from_thetadot_per_s, r = p.lever_arm_m;
-  const double qa = p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
+  const double qa =
+      p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
   const double gyro_sigma = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / std::sqrt(kDt);
   const double accel_sigma = p.noise.accel_noise_m_per_s2_per_sqrt_Hz / std::sqrt(kDt);
   const double bias_step = p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s * std::sqrt(kDt);
@@ -94,8 +96,8 @@ TEST(JointFilterNees, ConsistentOverMonteCarloRuns) {
       const double ref = (static_cast<int>(t / 0.75) % 2 == 0 ? 1.0 : -1.0) * 30.0 * kDeg;
       command = ref + (command - ref) * std::exp(-10.0 * kDt);
       const double drive = -a0 * command;  // wn^2 p
-      // Truth: the filter's model, exact deterministic part (RK4, the drive held over the step) plus a draw of
-      // the white-acceleration noise's discrete covariance.
+      // Truth: the filter's model, exact deterministic part (RK4, the drive held over the step) plus a draw
+      // of the white-acceleration noise's discrete covariance.
       auto deriv = [&](double th, double om) { return a0 * th + a1 * om + drive; };
       const double k1t = rate, k1w = deriv(theta, rate);
       const double k2t = rate + 0.5 * kDt * k1w, k2w = deriv(theta + 0.5 * kDt * k1t, k2t);
@@ -114,13 +116,16 @@ TEST(JointFilterNees, ConsistentOverMonteCarloRuns) {
       JointFilterInput<double> in;
       in.drive_rad_per_s2 = drive;
       in.imu.gyro_z_rad_per_s = static_cast<float>(rate + bias + gyro_sigma * normal(rng));
-      in.imu.accel_x_m_per_s2 = static_cast<float>(-kG * std::sin(theta) + r * link_accel + accel_sigma * normal(rng));
-      in.imu.accel_y_m_per_s2 = static_cast<float>(kG * std::cos(theta) - r * rate * rate + accel_sigma * normal(rng));
+      in.imu.accel_x_m_per_s2 =
+          static_cast<float>(-kG * std::sin(theta) + r * link_accel + accel_sigma * normal(rng));
+      in.imu.accel_y_m_per_s2 =
+          static_cast<float>(kG * std::cos(theta) - r * rate * rate + accel_sigma * normal(rng));
       {
         NoEigenMalloc guard;
         joint_filter_step(s, p, in, kDt);
       }
-      if (k >= kFirstCheck && (k - kFirstCheck) % kCheckEvery == 0 && (k - kFirstCheck) / kCheckEvery < kChecks) {
+      if (k >= kFirstCheck && (k - kFirstCheck) % kCheckEvery == 0 &&
+          (k - kFirstCheck) / kCheckEvery < kChecks) {
         const Eigen::Vector3d e(theta - s.x(0), rate - s.x(1), bias - s.x(2));
         nees_sum[static_cast<std::size_t>((k - kFirstCheck) / kCheckEvery)] += e.dot(s.P.inverse() * e);
       }
@@ -161,7 +166,8 @@ TEST(TiltFilterNees, ConsistentOverMonteCarloRuns) {
         NoEigenMalloc guard;
         tilt_filter_step(s, p, imu, kDt);
       }
-      if (k >= kFirstCheck && (k - kFirstCheck) % kCheckEvery == 0 && (k - kFirstCheck) / kCheckEvery < kChecks) {
+      if (k >= kFirstCheck && (k - kFirstCheck) % kCheckEvery == 0 &&
+          (k - kFirstCheck) / kCheckEvery < kChecks) {
         const Eigen::Vector2d e(theta - s.x(0), bias - s.x(1));
         nees_sum[static_cast<std::size_t>((k - kFirstCheck) / kCheckEvery)] += e.dot(s.P.inverse() * e);
       }

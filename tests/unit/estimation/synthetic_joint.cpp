@@ -13,7 +13,8 @@ using PlantState = std::array<double, 3>;  // theta, thetadot, p
 
 PlantState derivative(const PlantParams& pp, const PlantState& s, double ref) {
   const double wn = pp.natural_frequency_rad_per_s;
-  return {s[1], wn * wn * (s[2] - s[0]) - 2.0 * pp.damping_ratio * wn * s[1], pp.pressure_pole_per_s * (ref - s[2])};
+  return {s[1], wn * wn * (s[2] - s[0]) - 2.0 * pp.damping_ratio * wn * s[1],
+          pp.pressure_pole_per_s * (ref - s[2])};
 }
 
 PlantState axpy(const PlantState& x, double h, const PlantState& d) {
@@ -47,8 +48,8 @@ Reference sine(double amplitude_rad, double frequency_Hz, double start_s) {
   };
 }
 
-SimRun simulate(const PlantParams& plant, const ImuNoise& noise, const Reference& reference, double dt_s, int n,
-             std::uint32_t seed) {
+SimRun simulate(const PlantParams& plant, const ImuNoise& noise, const Reference& reference, double dt_s,
+                int n, std::uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   SimRun run;
@@ -63,7 +64,8 @@ SimRun simulate(const PlantParams& plant, const ImuNoise& noise, const Reference
   const double bias_step_sigma = noise.gyro_bias_walk_rad_per_s_per_sqrt_s * std::sqrt(dt_s);
   const double r = noise.lever_arm_m;
   for (int k = 0; k < n; ++k) {
-    // Sample k is taken at t = (k + 1) dt, after the joint moved over one step, like the filter's predict+update.
+    // Sample k is taken at t = (k + 1) dt, after the joint moved over one step, like the filter's
+    // predict+update.
     const double t = static_cast<double>(k) * dt_s;
     s = rk4(plant, s, reference(t), dt_s);
     bias += bias_step_sigma * normal(rng);
@@ -71,8 +73,10 @@ SimRun simulate(const PlantParams& plant, const ImuNoise& noise, const Reference
     run.truth.push_back({s[0], s[1], thetaddot, s[2], bias});
     ImuSample imu;
     imu.gyro_z_rad_per_s = static_cast<float>(s[1] + bias + gyro_sigma * normal(rng));
-    imu.accel_x_m_per_s2 = static_cast<float>(-kG * std::sin(s[0]) + r * thetaddot + accel_sigma * normal(rng));
-    imu.accel_y_m_per_s2 = static_cast<float>(kG * std::cos(s[0]) - r * s[1] * s[1] + accel_sigma * normal(rng));
+    imu.accel_x_m_per_s2 =
+        static_cast<float>(-kG * std::sin(s[0]) + r * thetaddot + accel_sigma * normal(rng));
+    imu.accel_y_m_per_s2 =
+        static_cast<float>(kG * std::cos(s[0]) - r * s[1] * s[1] + accel_sigma * normal(rng));
     run.imu.push_back(imu);
   }
   return run;
@@ -84,7 +88,8 @@ std::vector<double> model_drive(const SimRun& run, const ModelView& view, std::u
   std::vector<double> drive;
   drive.reserve(run.truth.size());
   const double wn2 = view.natural_frequency_rad_per_s * view.natural_frequency_rad_per_s;
-  for (const TruthSample& s : run.truth) drive.push_back(wn2 * (s.command_rad + view.command_noise_rad * normal(rng)));
+  for (const TruthSample& s : run.truth)
+    drive.push_back(wn2 * (s.command_rad + view.command_noise_rad * normal(rng)));
   return drive;
 }
 

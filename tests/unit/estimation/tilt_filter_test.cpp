@@ -1,11 +1,13 @@
-// The 2-state [theta, bias] filter: hand-computed step, parameter checks, dropouts and refusals, bias learning.
+// The 2-state [theta, bias] filter: hand-computed step, parameter checks, dropouts and refusals, bias
+// learning.
+#include "softjoint/estimation/tilt_filter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 #include <random>
 
-#include "softjoint/estimation/tilt_filter.hpp"
 #include "test_support.hpp"
 
 namespace softjoint::estimation {
@@ -28,7 +30,8 @@ TiltFilterParams<double> paper_params() {
 }
 
 ImuSample at_rest(double theta, double gyro = 0.0) {
-  return {static_cast<float>(gyro), static_cast<float>(-kG * std::sin(theta)), static_cast<float>(kG * std::cos(theta))};
+  return {static_cast<float>(gyro), static_cast<float>(-kG * std::sin(theta)),
+          static_cast<float>(kG * std::cos(theta))};
 }
 
 TEST(TiltFilterParams, DefaultsValidAndBadValuesNamed) {
@@ -43,8 +46,10 @@ TEST(TiltFilterParams, DefaultsValidAndBadValuesNamed) {
   EXPECT_EQ(with([](P& p) { p.extra_accel_angle_sigma_rad = std::nan(""); }), FilterParamsStatus::kNonFinite);
   EXPECT_EQ(with([](P& p) { p.noise.accel_noise_m_per_s2_per_sqrt_Hz = -1.0; }),
             FilterParamsStatus::kNonPositiveAccelNoise);
-  EXPECT_EQ(with([](P& p) { p.dropout_rate_sigma_rad_per_s = -1.0; }), FilterParamsStatus::kNegativeProcessNoise);
-  EXPECT_EQ(with([](P& p) { p.initial_theta_sigma_rad = 0.0; }), FilterParamsStatus::kNonPositiveInitialSigma);
+  EXPECT_EQ(with([](P& p) { p.dropout_rate_sigma_rad_per_s = -1.0; }),
+            FilterParamsStatus::kNegativeProcessNoise);
+  EXPECT_EQ(with([](P& p) { p.initial_theta_sigma_rad = 0.0; }),
+            FilterParamsStatus::kNonPositiveInitialSigma);
   EXPECT_EQ(with([](P& p) { p.gates.innovation_gate_chi2 = 0.0; }), FilterParamsStatus::kGateTooSmall);
 }
 
@@ -87,7 +92,8 @@ TEST(TiltFilterRejection, GyroDropoutHoldsTheLastRateWithGrownUncertainty) {
   no_accel.accel_x_m_per_s2 = std::numeric_limits<float>::quiet_NaN();
   tilt_filter_step(s, p, no_accel, 0.01);  // a good gyro reading, held below
   const auto before = s;
-  const float bad_gyro[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(), 25.0f};
+  const float bad_gyro[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                            25.0f};
   for (float g : bad_gyro) {
     auto t = before;
     ImuSample sample = no_accel;
@@ -95,8 +101,8 @@ TEST(TiltFilterRejection, GyroDropoutHoldsTheLastRateWithGrownUncertainty) {
     const auto out = tilt_filter_step(t, p, sample, 0.01);
     EXPECT_EQ(out.flags & kGyroUsed, 0);
     EXPECT_NEAR(t.x(0), before.x(0) + 0.01 * (static_cast<double>(0.5f) - before.x(1)), 1e-15);
-    const double grown = before.P(0, 0) - 2 * 0.01 * before.P(0, 1) + 1e-4 * before.P(1, 1) + 0.01 * 0.01 * 0.01 +
-                         (1.0 * 0.01) * (1.0 * 0.01);
+    const double grown = before.P(0, 0) - 2 * 0.01 * before.P(0, 1) + 1e-4 * before.P(1, 1) +
+                         0.01 * 0.01 * 0.01 + (1.0 * 0.01) * (1.0 * 0.01);
     EXPECT_NEAR(t.P(0, 0), grown, 1e-15);
     EXPECT_TRUE(t.x.allFinite());
   }
@@ -165,7 +171,8 @@ TEST(TiltFilter, LearnsTheBiasAtRest) {
                         static_cast<float>(-kG * std::sin(theta) + accel_sigma * normal(rng)),
                         static_cast<float>(kG * std::cos(theta) + accel_sigma * normal(rng))};
     const auto out = tilt_filter_step(s, p, imu, 0.001f);
-    if (k >= 3000) worst_theta = std::fmax(worst_theta, std::fabs(static_cast<double>(out.theta_rad) - theta));
+    if (k >= 3000)
+      worst_theta = std::fmax(worst_theta, std::fabs(static_cast<double>(out.theta_rad) - theta));
   }
   // After 3 s: the same bounds as the 3-state filter's error budget (joint_filter_motion_test.cpp).
   EXPECT_LT(std::fabs(static_cast<double>(s.x(1)) - bias), 0.1 * kDeg);

@@ -1,10 +1,11 @@
 #pragma once
 // Pieces shared by the two joint-angle filters (tilt_filter.hpp: [theta, gyro bias]; joint_filter.hpp:
-// [theta, thetadot, gyro bias]): IMU noise parameters, the plausibility gates, why a sample was rejected, and the
-// per-reason rejection counters kept in each filter's state.
+// [theta, thetadot, gyro bias]): IMU noise parameters, the plausibility gates, why a sample was rejected, and
+// the per-reason rejection counters kept in each filter's state.
 //
-// Noise densities are continuous-time, as on a datasheet. A white-noise density N sampled every dt seconds has the
-// per-sample standard deviation N / sqrt(dt); the filters and the tests' simulators both use that convention.
+// Noise densities are continuous-time, as on a datasheet. A white-noise density N sampled every dt seconds
+// has the per-sample standard deviation N / sqrt(dt); the filters and the tests' simulators both use that
+// convention.
 
 #include <cstdint>
 
@@ -43,8 +44,8 @@ struct ImuNoiseParams {
 
 template <typename Scalar>
 struct SampleGates {
-  // A gyro reading beyond this is a fault, not motion (the joint cannot turn faster than a few rad/s; MEMS gyros
-  // saturate near 35 rad/s = 2000 deg/s).
+  // A gyro reading beyond this is a fault, not motion (the joint cannot turn faster than a few rad/s; MEMS
+  // gyros saturate near 35 rad/s = 2000 deg/s).
   Scalar gyro_limit_rad_per_s = Scalar(20);
   // The specific force, with the known link acceleration removed, must have the length of g within this.
   Scalar accel_norm_tolerance_m_per_s2 = Scalar(3);
@@ -62,24 +63,25 @@ FilterParamsStatus validate(const ImuNoiseParams<Scalar>& noise);
 template <typename Scalar>
 FilterParamsStatus validate(const SampleGates<Scalar>& gates);
 
-// How often each reason for refusing data has occurred since the filter was reset. Nothing refused ever reaches
-// the estimate or the covariance.
+// How often each reason for refusing data has occurred since the filter was reset. Nothing refused ever
+// reaches the estimate or the covariance.
 struct RejectionCounters {
-  std::uint32_t bad_step = 0;             // dt <= 0, > max_step_s or NaN, or a NaN model input: step skipped
+  std::uint32_t bad_step = 0;  // dt <= 0, > max_step_s or NaN, or a NaN model input: step skipped
   std::uint32_t gyro_non_finite = 0;
-  std::uint32_t gyro_out_of_range = 0;    // |gyro| > gyro_limit_rad_per_s
-  std::uint32_t gyro_gated = 0;           // gyro innovation beyond the chi-square gate (3-state filter only)
+  std::uint32_t gyro_out_of_range = 0;  // |gyro| > gyro_limit_rad_per_s
+  std::uint32_t gyro_gated = 0;         // gyro innovation beyond the chi-square gate (3-state filter only)
   std::uint32_t accel_non_finite = 0;
   std::uint32_t accel_norm_out_of_range = 0;
-  std::uint32_t accel_gated = 0;          // accelerometer-angle innovation beyond the chi-square gate
-  std::uint32_t covariance_repairs = 0;   // the covariance lost definiteness and was reset to its initial value
+  std::uint32_t accel_gated = 0;  // accelerometer-angle innovation beyond the chi-square gate
+  std::uint32_t covariance_repairs =
+      0;  // the covariance lost definiteness and was reset to its initial value
 };
 
 // What happened in one step(); bits of StepOutput::flags.
 enum StepFlag : std::uint16_t {
-  kStepSkipped = 1u << 0,          // bad dt or model input: nothing changed
-  kGyroUsed = 1u << 1,             // the gyro reading entered the estimate
-  kAccelUsed = 1u << 2,            // the accelerometer angle entered the estimate
+  kStepSkipped = 1u << 0,  // bad dt or model input: nothing changed
+  kGyroUsed = 1u << 1,     // the gyro reading entered the estimate
+  kAccelUsed = 1u << 2,    // the accelerometer angle entered the estimate
   kGyroNonFinite = 1u << 3,
   kGyroOutOfRange = 1u << 4,
   kGyroGated = 1u << 5,

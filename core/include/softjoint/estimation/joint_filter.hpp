@@ -7,11 +7,11 @@
 //   bias'     = w_b,                                                          w_b white, density q_b
 // a_theta and a_thetadot are the model's A-row coefficients (params); drive is the state-independent part of
 // the model's thetaddot, passed in every step (see model_coupling.hpp: for the paper's model a_theta = 0,
-// a_thetadot = -K_d/I and drive = K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) / I). With everything zero
-// it is a constant-velocity filter that predicts no link acceleration at all: then, in fast motion, it is no
-// better than the 2-state filter (tilt_filter.hpp) and often worse (1-4 deg RMS on 1 Hz, 30 deg sines in the
-// tests' plant, where the 2-state filter's gate shuts the corrupted accelerometer out). Give it the model.
-// Its value is the model: with one 10 % off in natural frequency and 20 % in damping it stays within
+// a_thetadot = -K_d/I and drive = K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) / I). With everything
+// zero it is a constant-velocity filter that predicts no link acceleration at all: then, in fast motion, it
+// is no better than the 2-state filter (tilt_filter.hpp) and often worse (1-4 deg RMS on 1 Hz, 30 deg sines
+// in the tests' plant, where the 2-state filter's gate shuts the corrupted accelerometer out). Give it the
+// model. Its value is the model: with one 10 % off in natural frequency and 20 % in damping it stays within
 // 0.1-0.33 deg RMS on the same motions (tests/unit/estimation/joint_filter_motion_test.cpp).
 // Measurements, in this order every step:
 //   gyro:          z = thetadot + bias + v_g
@@ -21,7 +21,8 @@
 //                  before comparing with theta; the Jacobian of h carries the dependence on thetadot.
 //                  Its variance is the accelerometer noise plus the link acceleration the model may miss:
 //                  sigma_e^2 = unmodelled_accel^2
-//                            + (unmodelled_accel_fraction * (|a_theta theta + drive| + |a_thetadot thetadot|))^2:
+//                            + (unmodelled_accel_fraction * (|a_theta theta + drive| + |a_thetadot
+//                            thetadot|))^2:
 //                  a relative error in the model's coefficients scales its terms, which nearly cancel in slow
 //                  motion, so the net thetaddot would understate it.
 // Updates are scalar and sequential, in Joseph form and symmetrized, so no matrix is ever inverted.
@@ -65,7 +66,7 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& params);
 
 template <typename Scalar>
 struct JointFilterState {
-  Eigen::Matrix<Scalar, kJointStates, 1> x;            // [theta, thetadot, bias]
+  Eigen::Matrix<Scalar, kJointStates, 1> x;             // [theta, thetadot, bias]
   Eigen::Matrix<Scalar, kJointStates, kJointStates> P;  // covariance, symmetric positive definite
   RejectionCounters rejected;
 };
@@ -97,10 +98,11 @@ template <typename Scalar>
 bool joint_filter_predict(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
                           Scalar drive_rad_per_s2, Scalar dt_s);
 
-// One full step: predict over dt_s, then the gyro and accelerometer updates, each skipped (and counted) if the
-// sample is non-finite, implausible or beyond the innovation gate. params must have passed validate().
+// One full step: predict over dt_s, then the gyro and accelerometer updates, each skipped (and counted) if
+// the sample is non-finite, implausible or beyond the innovation gate. params must have passed validate().
 template <typename Scalar>
-JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state, const JointFilterParams<Scalar>& params,
+JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state,
+                                            const JointFilterParams<Scalar>& params,
                                             const JointFilterInput<Scalar>& input, Scalar dt_s);
 
 }  // namespace softjoint::estimation

@@ -1,7 +1,8 @@
 #pragma once
-// The bridge from the controller's 4-state joint model (model/joint_model.hpp) to the joint filter: the model's
-// thetaddot row split into the part that depends on the filter's state (theta, thetadot -> filter params) and
-// the part driven by the pressures (computed every step from the measured P_0, P_1 and the commanded P_D0, P_D1).
+// The bridge from the controller's 4-state joint model (model/joint_model.hpp) to the joint filter: the
+// model's thetaddot row split into the part that depends on the filter's state (theta, thetadot -> filter
+// params) and the part driven by the pressures (computed every step from the measured P_0, P_1 and the
+// commanded P_D0, P_D1).
 //
 //   thetaddot = A(0,1) theta + A(0,0) thetadot + A(0,2) P_0 + A(0,3) P_1 + B(0,0) P_D0 + B(0,1) P_D1
 
