@@ -1,0 +1,61 @@
+#pragma once
+// Loads a joint::ControllerConfig from a controller parameter file (the format tools/sysid writes,
+// sim_host/params/controller_identified.ini) plus "key=value" overrides.
+//
+// The file must hold the eight JointParams keys (inertia_kg_m2, damping_Nm_s_per_rad, stiffness_Nm_per_rad,
+// alpha1_rad, alpha2_rad_per_kPa, alpha3_rad_per_kPa, pressure_pole_per_s, pressure_gain_per_s): the model is
+// never defaulted silently. Every other field of ControllerConfig has an optional key (prefix.member, units in
+// the name; controller_config_keys() lists them) and keeps the ControllerConfig default when absent. Unknown
+// keys are errors. Enumerations take names: mpc_model = equilibrium_plane | paper, discretization = tustin |
+// zoh, filter_model = constant_velocity | paper_torque | equilibrium_plane; booleans take true | false.
+//
+// Errors say where: "FILE line N: reason" or "override 'k=v': reason". The loader checks syntax and value
+// types only; JointController::configure() judges the values (it returns a ConfigError).
+
+#include <string>
+#include <vector>
+
+#include "kv_file.hpp"
+#include "softjoint/joint/controller_config.hpp"
+
+namespace softjoint::closed_loop {
+
+struct ConfigKey {
+  std::string key;
+  std::string unit;
+  bool required;  // the joint model's keys
+};
+
+// Every key the loader accepts, in a stable order.
+const std::vector<ConfigKey>& controller_config_keys();
+
+// Sets one field. False with a reason for an unknown key or a value of the wrong type.
+bool set_controller_config_value(joint::ControllerConfig* config, const std::string& key, const std::string& value,
+                                 std::string* error);
+
+// The current value of a key as text that set_controller_config_value() reads back to the same value.
+// False for an unknown key.
+bool get_controller_config_value(const joint::ControllerConfig& config, const std::string& key, std::string* value);
+
+// Applies parsed entries on top of *config (required keys are not checked). `source` names the origin in errors.
+bool apply_controller_config_entries(const sim::KvMap& entries, const std::string& source,
+                                     joint::ControllerConfig* config, std::string* error);
+
+// Starts from ControllerConfig{}, applies the file (all required keys must be present), then the overrides.
+// *config is only written on success.
+bool load_controller_config(const std::string& path, const std::vector<std::string>& overrides,
+                            joint::ControllerConfig* config, std::string* error);
+
+// The same from text (for tests and for embedded configurations); `source` names it in errors.
+bool load_controller_config_text(const std::string& text, const std::string& source,
+                                 const std::vector<std::string>& overrides, joint::ControllerConfig* config,
+                                 std::string* error);
+
+// Every key with its current value, one "key = value  # unit" line each: a complete file that loads back to
+// the same configuration (the runner writes it beside each run's logs).
+std::string format_controller_config(const joint::ControllerConfig& config);
+
+// sim_host/params/<name> in the source tree (absolute path fixed at configure time).
+std::string controller_params_path(const std::string& file_name);
+
+}  // namespace softjoint::closed_loop
