@@ -1,0 +1,463 @@
+#include "softjoint/joint/joint_node.hpp"
+
+#include <cmath>
+
+#include "softjoint/protocol/params.hpp"
+
+namespace softjoint::joint {
+namespace {
+
+namespace proto = protocol;
+using proto::MessageKind;
+
+// Telemetry saturates at its signal's range rather than being dropped: a value at the rail still says "large".
+float clamp_to(float value, float lo, float hi) {
+  if (!(value >= lo)) return std::isnan(value) ? value : lo;
+  return value > hi ? hi : value;
+}
+
+bool is_plant_message(MessageKind kind) {
+  return kind == MessageKind::kValveCommand || kind == MessageKind::kPressureSample ||
+         kind == MessageKind::kImuAccel || kind == MessageKind::kImuGyro || kind == MessageKind::kLockstepTick;
+}
+
+// Messages the joint itself sends; seen on the bus they are another joint's or our own echo.
+bool is_joint_message(MessageKind kind) {
+  return kind == MessageKind::kHeartbeat || kind == MessageKind::kTelemetryState ||
+         kind == MessageKind::kTelemetryControl || kind == MessageKind::kVersionReply ||
+         kind == MessageKind::kParamResponse;
+}
+
+proto::MpcStatus telemetry_mpc_status(const ControllerStatus& s) {
+  const bool mpc_mode = s.mode == ControlMode::kPositionStiffnessMpc || s.mode == ControlMode::kBaselineMpc;
+  if (!mpc_mode || s.state != JointState::kClosedLoop) return proto::MpcStatus::kNotRun;
+  switch (s.mpc_status) {
+    case control::mpc::SolveStatus::kSolved: return proto::MpcStatus::kSolved;
+    case control::mpc::SolveStatus::kIterationCap: return proto::MpcStatus::kIterationCap;
+    case control::mpc::SolveStatus::kNumericalTrouble: return proto::MpcStatus::kNumericalTrouble;
+    case control::mpc::SolveStatus::kNotConfigured: return proto::MpcStatus::kNotConfigured;
+  }
+  return proto::MpcStatus::kNotRun;
+}
+
+constexpr uint32_t kMaxTelemetryRateHz = 1000;  // one telemetry pair per 1 kHz tick at most
+
+}  // namespace
+
+const char* to_string(JointNodeSettingsStatus status) {
+  switch (status) {
+    case JointNodeSettingsStatus::kOk: return "ok";
+    case JointNodeSettingsStatus::kBadNodeId: return "node id outside 1..55";
+    case JointNodeSettingsStatus::kBadTelemetryRate: return "telemetry rate above the parameter's limit";
+    case JointNodeSettingsStatus::kBadHeartbeatPeriod: return "heartbeat period is 0";
+  }
+  return "unknown";
+}
+
+JointNodeSettingsStatus validate(const JointNodeSettings& s) {
+  if (!proto::is_valid_node(s.node_id)) return JointNodeSettingsStatus::kBadNodeId;
+  const proto::ParamInfo* rate = proto::find_param(proto::param_id::kTelemetryRateHz);
+  if (s.telemetry_rate_hz > kMaxTelemetryRateHz ||
+      (rate != nullptr && static_cast<float>(s.telemetry_rate_hz) > rate->max)) {
+    return JointNodeSettingsStatus::kBadTelemetryRate;
+  }
+  if (s.heartbeat_period_us == 0) return JointNodeSettingsStatus::kBadHeartbeatPeriod;
+  return JointNodeSettingsStatus::kOk;
+}
+
+const char* to_string(FrameOutcome outcome) {
+  switch (outcome) {
+    case FrameOutcome::kAccepted: return "accepted";
+    case FrameOutcome::kIgnored: return "ignored";
+    case FrameOutcome::kMalformed: return "malformed";
+    case FrameOutcome::kUnknown: return "unknown";
+    case FrameOutcome::kRefused: return "refused";
+    case FrameOutcome::kWrongBus: return "wrong bus";
+  }
+  return "unknown";
+}
+
+ConfigError JointNode::boot(const ControllerConfig& config, const JointNodeSettings& settings) {
+  if (validate(settings) != JointNodeSettingsStatus::kOk) {
+    controller_->fail_boot();
+    return ConfigError::kLimits;
+  }
+  settings_ = settings;
+  const ConfigError error = controller_->configure(config);
+  if (error == ConfigError::kOk) {
+    config_ = config;
+  } else {
+    controller_->fail_boot();
+  }
+  return error;
+}
+
+FrameOutcome JointNode::on_system_frame(const proto::CanFrame& frame, uint64_t now_us) {
+  ++counters_.frames_received;
+  proto::Message message;
+  const proto::DecodeStatus status = proto::decode(frame, proto::kAnyNode, &message);
+  if (status != proto::DecodeStatus::kOk) {
+    counters_.last_decode_status = status;
+    if (status == proto::DecodeStatus::kUnknownId) {
+      ++counters_.unknown_frames;
+      return finish(FrameOutcome::kUnknown);
+    }
+    ++counters_.malformed_frames;
+    return finish(FrameOutcome::kMalformed);
+  }
+  if (message.node != settings_.node_id || is_joint_message(message.kind)) {
+    ++counters_.ignored_frames;
+    return finish(FrameOutcome::kIgnored);
+  }
+  if (is_plant_message(message.kind)) {
+    ++counters_.wrong_bus_frames;
+    return finish(FrameOutcome::kWrongBus);
+  }
+  return finish(handle_command(message, now_us));
+}
+
+FrameOutcome JointNode::count_command(CommandStatus status, MessageKind kind) {
+  if (status == CommandStatus::kAccepted) {
+    ++counters_.commands_accepted;
+    return FrameOutcome::kAccepted;
+  }
+  ++counters_.commands_refused;
+  counters_.last_command_status = status;
+  counters_.last_refused_kind = kind;
+  return FrameOutcome::kRefused;
+}
+
+FrameOutcome JointNode::handle_command(const proto::Message& m, uint64_t now_us) {
+  JointController& c = *controller_;
+  switch (m.kind) {
+    case MessageKind::kEmergencyStop:
+      c.emergency_stop();
+      return count_command(CommandStatus::kAccepted, m.kind);
+    case MessageKind::kArmRequest:
+      switch (m.arm_request.action) {
+        case proto::ArmAction::kArm: return count_command(c.arm(now_us), m.kind);
+        case proto::ArmAction::kDisarm: return count_command(c.disarm(now_us), m.kind);
+        case proto::ArmAction::kClearFaults: return count_command(c.reset_faults(now_us), m.kind);
+      }
+      return count_command(CommandStatus::kRefusedOutOfRange, m.kind);  // not reachable: decode checks the enum
+    case MessageKind::kSetMode:
+      // Both ControlMode enums carry the same numbers (PROTOCOL.md); the state machine checks the value.
+      return count_command(c.set_mode(static_cast<uint8_t>(m.set_mode.mode), now_us), m.kind);
+    case MessageKind::kSetpoint:
+      return count_command(
+          c.set_setpoint(m.setpoint.theta_goal_rad, m.setpoint.stiffness_pressure_kPa, now_us), m.kind);
+    case MessageKind::kDirectPressure:
+      return count_command(
+          c.set_direct_pressures(m.direct_pressure.pressure_d0_kPa, m.direct_pressure.pressure_d1_kPa, now_us),
+          m.kind);
+    case MessageKind::kOperatorHeartbeat:
+      c.operator_alive(now_us);
+      return count_command(CommandStatus::kAccepted, m.kind);
+    case MessageKind::kVersionRequest: {
+      proto::Message reply;
+      reply.kind = MessageKind::kVersionReply;
+      reply.node = settings_.node_id;
+      reply.version_reply.protocol_major = proto::kProtocolVersionMajor;
+      reply.version_reply.protocol_minor = proto::kProtocolVersionMinor;
+      reply.version_reply.firmware_major = settings_.firmware_major;
+      reply.version_reply.firmware_minor = settings_.firmware_minor;
+      reply.version_reply.firmware_patch = settings_.firmware_patch;
+      reply.version_reply.param_schema = proto::kParamSchemaVersion;
+      queue(reply);
+      return FrameOutcome::kAccepted;
+    }
+    case MessageKind::kParamRequest:
+      answer_param(m.param_request);
+      return FrameOutcome::kAccepted;
+    default:
+      break;
+  }
+  ++counters_.ignored_frames;  // not reachable: every operator message is handled above
+  return FrameOutcome::kIgnored;
+}
+
+FrameOutcome JointNode::on_plant_frame(const proto::CanFrame& frame) {
+  ++counters_.frames_received;
+  proto::Message m;
+  const proto::DecodeStatus status = proto::decode(frame, settings_.node_id, &m);
+  if (status != proto::DecodeStatus::kOk) {
+    counters_.last_decode_status = status;
+    if (status == proto::DecodeStatus::kUnknownId) {
+      ++counters_.unknown_frames;
+      return finish(FrameOutcome::kUnknown);
+    }
+    if (status == proto::DecodeStatus::kWrongNode) {
+      ++counters_.ignored_frames;
+      return finish(FrameOutcome::kIgnored);
+    }
+    ++counters_.malformed_frames;
+    return finish(FrameOutcome::kMalformed);
+  }
+  switch (m.kind) {
+    case MessageKind::kPressureSample:
+      pressure_kPa_[0] = m.pressure_sample.pressure_0_kPa;
+      pressure_kPa_[1] = m.pressure_sample.pressure_1_kPa;
+      pressure_fresh_ = true;
+      return finish(FrameOutcome::kAccepted);
+    case MessageKind::kImuAccel:
+      imu_.accel_x_m_per_s2 = m.imu_accel.accel_x_m_per_s2;
+      imu_.accel_y_m_per_s2 = m.imu_accel.accel_y_m_per_s2;
+      accel_fresh_ = true;
+      return finish(FrameOutcome::kAccepted);
+    case MessageKind::kImuGyro:
+      imu_.gyro_z_rad_per_s = m.imu_gyro.gyro_z_rad_per_s;
+      gyro_fresh_ = true;
+      return finish(FrameOutcome::kAccepted);
+    case MessageKind::kLockstepTick:
+      lockstep_pending_ = true;
+      lockstep_sequence_ = m.lockstep_tick.sequence;
+      lockstep_time_us_ = m.lockstep_tick.time_us;
+      return finish(FrameOutcome::kAccepted);
+    case MessageKind::kValveCommand:
+      ++counters_.ignored_frames;  // our own output (or another controller's)
+      return finish(FrameOutcome::kIgnored);
+    default:
+      break;
+  }
+  ++counters_.wrong_bus_frames;
+  return finish(FrameOutcome::kWrongBus);
+}
+
+bool JointNode::take_lockstep_tick(uint32_t* sequence, uint32_t* time_us) {
+  if (!lockstep_pending_) return false;
+  lockstep_pending_ = false;
+  if (sequence != nullptr) *sequence = lockstep_sequence_;
+  if (time_us != nullptr) *time_us = lockstep_time_us_;
+  return true;
+}
+
+TickInputs JointNode::take_tick_inputs(uint64_t now_us) {
+  TickInputs in;
+  in.now_us = now_us;
+  in.pressure_fresh = pressure_fresh_;
+  in.pressure_kPa[0] = pressure_kPa_[0];
+  in.pressure_kPa[1] = pressure_kPa_[1];
+  in.imu_fresh = accel_fresh_ && gyro_fresh_;
+  in.imu = imu_;
+  pressure_fresh_ = false;
+  // Half an IMU sample waits for its other half (the two frames of one sample may straddle a tick).
+  if (in.imu_fresh) accel_fresh_ = gyro_fresh_ = false;
+  return in;
+}
+
+TickOutputs JointNode::tick(const TickInputs& inputs) {
+  ++counters_.ticks;
+  const TickOutputs out = controller_->tick(inputs);
+  last_tick_ran_mpc_ = out.mpc_ran;
+  const uint64_t now = inputs.now_us;
+  if (!schedule_started_) {
+    schedule_started_ = true;
+    next_heartbeat_us_ = now;
+    next_telemetry_us_ = now;
+  }
+  if (now >= next_heartbeat_us_) {
+    queue_heartbeat();
+    next_heartbeat_us_ += settings_.heartbeat_period_us;
+    // After a long stall keep the period from now instead of sending a burst of late heartbeats.
+    if (next_heartbeat_us_ <= now) next_heartbeat_us_ = now + settings_.heartbeat_period_us;
+  }
+  if (settings_.telemetry_rate_hz > 0) {
+    const uint64_t period_us = 1000000u / settings_.telemetry_rate_hz;
+    if (now >= next_telemetry_us_) {
+      queue_telemetry();
+      next_telemetry_us_ += period_us;
+      if (next_telemetry_us_ <= now) next_telemetry_us_ = now + period_us;
+    }
+  }
+  return out;
+}
+
+void JointNode::report_loop_timing(float last_tick_compute_s, bool overrun) {
+  if (last_tick_ran_mpc_) last_compute_s_ = last_tick_compute_s;
+  if (overrun) {
+    overrun_since_heartbeat_ = true;
+    ++counters_.overruns;
+  }
+}
+
+bool JointNode::valve_command_frame(const TickOutputs& outputs, proto::CanFrame* frame) const {
+  proto::ValveCommand v;
+  v.valve_0 = outputs.valve_command[0];
+  v.valve_1 = outputs.valve_command[1];
+  return proto::encode(settings_.node_id, v, frame) == proto::EncodeStatus::kOk;
+}
+
+void JointNode::queue_heartbeat() {
+  const ControllerStatus& s = controller_->status();
+  proto::Message m;
+  m.kind = MessageKind::kHeartbeat;
+  m.node = settings_.node_id;
+  m.heartbeat.state = static_cast<proto::JointState>(s.state);
+  m.heartbeat.mode = static_cast<proto::ControlMode>(s.mode);
+  m.heartbeat.error_bits = s.latched_faults;
+  m.heartbeat.loop_overrun = overrun_since_heartbeat_;
+  m.heartbeat.counter = heartbeat_counter_++;
+  overrun_since_heartbeat_ = false;
+  queue(m);
+}
+
+void JointNode::queue_telemetry() {
+  const ControllerStatus& s = controller_->status();
+  proto::Message m;
+  m.node = settings_.node_id;
+  m.kind = MessageKind::kTelemetryState;
+  m.telemetry_state.theta_rad = clamp_to(s.theta_rad, -3.2768f, 3.2767f);
+  m.telemetry_state.thetadot_rad_per_s = clamp_to(s.thetadot_rad_per_s, -32.768f, 32.767f);
+  m.telemetry_state.pressure_0_kPa = clamp_to(s.pressure_kPa[0], -327.68f, 327.67f);
+  m.telemetry_state.pressure_1_kPa = clamp_to(s.pressure_kPa[1], -327.68f, 327.67f);
+  queue(m);
+  m.kind = MessageKind::kTelemetryControl;
+  m.telemetry_control.pressure_d0_kPa = clamp_to(s.desired_pressure_kPa[0], -327.68f, 327.67f);
+  m.telemetry_control.pressure_d1_kPa = clamp_to(s.desired_pressure_kPa[1], -327.68f, 327.67f);
+  m.telemetry_control.mpc_status = telemetry_mpc_status(s);
+  m.telemetry_control.mpc_iterations =
+      static_cast<uint8_t>(s.mpc_iterations < 0 ? 0 : (s.mpc_iterations > 255 ? 255 : s.mpc_iterations));
+  m.telemetry_control.solve_time_s = clamp_to(last_compute_s_, 0.0f, 0.065535f);
+  queue(m);
+}
+
+bool JointNode::queue(const proto::Message& message) {
+  proto::CanFrame frame;
+  if (proto::encode(message, &frame) != proto::EncodeStatus::kOk) {
+    ++counters_.encode_errors;
+    return false;
+  }
+  if (tx_count_ == kTxCapacity) {
+    ++counters_.tx_overflows;
+    return false;
+  }
+  tx_[(tx_head_ + tx_count_) % kTxCapacity] = frame;
+  ++tx_count_;
+  return true;
+}
+
+bool JointNode::pop_tx(proto::CanFrame* frame) {
+  if (tx_count_ == 0 || frame == nullptr) return false;
+  *frame = tx_[tx_head_];
+  tx_head_ = (tx_head_ + 1) % kTxCapacity;
+  --tx_count_;
+  return true;
+}
+
+// ---- Parameters ----------------------------------------------------------------------------------------------
+
+bool JointNode::get_param(uint16_t id, float* value) const {
+  namespace pid = proto::param_id;
+  const ControllerConfig& c = config_;
+  float v = 0.0f;
+  switch (id) {
+    case pid::kNodeId: v = static_cast<float>(settings_.node_id); break;
+    case pid::kTelemetryRateHz: v = static_cast<float>(settings_.telemetry_rate_hz); break;
+    case pid::kCommandTimeoutS: v = c.supervisor.command_timeout_s; break;
+    case pid::kMpcWeightQ: v = static_cast<float>(c.mpc_weights.angle_per_rad2); break;
+    case pid::kMpcWeightR: v = static_cast<float>(c.mpc_weights.velocity_per_rad2_s2); break;
+    case pid::kMpcWeightS: v = static_cast<float>(c.mpc_weights.pressure_per_kPa2); break;
+    case pid::kMpcDpMaxKPa: v = static_cast<float>(c.mpc_limits.pressure_step_max_kPa); break;
+    case pid::kThetaMinRad: v = static_cast<float>(c.mpc_limits.theta_min_rad); break;
+    case pid::kThetaMaxRad: v = static_cast<float>(c.mpc_limits.theta_max_rad); break;
+    case pid::kPressureMinKPa: v = static_cast<float>(c.mpc_limits.pressure_min_kPa); break;
+    case pid::kPressureMaxKPa: v = static_cast<float>(c.mpc_limits.pressure_max_kPa); break;
+    case pid::kPidKp: v = c.pid.kp_per_kPa; break;
+    case pid::kPidKi: v = c.pid.ki_per_kPa_s; break;
+    case pid::kPidKd: v = c.pid.kd_s_per_kPa; break;
+    // 0 means "the slope from the model's plane" (no explicit M).
+    case pid::kStiffnessMKPaPerRad:
+      v = c.explicit_stiffness_slope ? static_cast<float>(c.stiffness_slope_kPa_per_rad) : 0.0f;
+      break;
+    case pid::kFirmwareBuild: v = static_cast<float>(settings_.firmware_build); break;
+    default: return false;
+  }
+  if (value != nullptr) *value = v;
+  return true;
+}
+
+proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
+  namespace pid = proto::param_id;
+  const proto::ParamInfo* info = proto::find_param(id);
+  if (info == nullptr) return proto::ParamStatus::kUnknownId;
+  const proto::ParamStatus table = proto::check_param_set(*info, value, controller_->state_machine().armed());
+  if (table != proto::ParamStatus::kOk) return table;
+
+  // Node-only parameters: the controller is not involved, but the armed rule above still applies.
+  if (id == pid::kNodeId) {
+    settings_.node_id = static_cast<uint8_t>(value);
+    return proto::ParamStatus::kOk;
+  }
+  if (id == pid::kTelemetryRateHz) {
+    settings_.telemetry_rate_hz = static_cast<uint32_t>(value);
+    schedule_started_ = false;  // restart the schedule at the next tick
+    return proto::ParamStatus::kOk;
+  }
+
+  ControllerConfig c = config_;
+  const double d = static_cast<double>(value);
+  switch (id) {
+    case pid::kCommandTimeoutS: c.supervisor.command_timeout_s = value; break;
+    case pid::kMpcWeightQ: c.mpc_weights.angle_per_rad2 = d; break;
+    case pid::kMpcWeightR: c.mpc_weights.velocity_per_rad2_s2 = d; break;
+    case pid::kMpcWeightS: c.mpc_weights.pressure_per_kPa2 = d; break;
+    case pid::kMpcDpMaxKPa: c.mpc_limits.pressure_step_max_kPa = d; break;
+    case pid::kThetaMinRad: c.mpc_limits.theta_min_rad = d; break;
+    case pid::kThetaMaxRad: c.mpc_limits.theta_max_rad = d; break;
+    // The bladder limits bound the MPC's inputs and the stiffness targets alike.
+    case pid::kPressureMinKPa:
+      c.mpc_limits.pressure_min_kPa = d;
+      c.stiffness_limits.pressure_min_kPa = d;
+      break;
+    case pid::kPressureMaxKPa:
+      c.mpc_limits.pressure_max_kPa = d;
+      c.stiffness_limits.pressure_max_kPa = d;
+      if (c.stiffness_limits.stiffness_pressure_max_kPa > d) c.stiffness_limits.stiffness_pressure_max_kPa = d;
+      break;
+    case pid::kPidKp: c.pid.kp_per_kPa = value; break;
+    case pid::kPidKi: c.pid.ki_per_kPa_s = value; break;
+    case pid::kPidKd: c.pid.kd_s_per_kPa = value; break;
+    case pid::kStiffnessMKPaPerRad:
+      c.explicit_stiffness_slope = value != 0.0f;
+      c.stiffness_slope_kPa_per_rad = d;
+      break;
+    default: return proto::ParamStatus::kReadOnly;  // not reachable: the table marks the rest read-only
+  }
+  const ConfigError error = controller_->configure(c);
+  if (error == ConfigError::kArmed) {
+    counters_.last_config_error = error;
+    return proto::ParamStatus::kBusyArmed;
+  }
+  if (error != ConfigError::kOk) {
+    counters_.last_config_error = error;
+    return proto::ParamStatus::kOutOfRange;
+  }
+  config_ = c;
+  return proto::ParamStatus::kOk;
+}
+
+void JointNode::answer_param(const proto::ParamRequest& request) {
+  ++counters_.param_requests;
+  proto::Message reply;
+  reply.kind = MessageKind::kParamResponse;
+  reply.node = settings_.node_id;  // answered under the id the request was sent to, even when it sets node_id
+  reply.param_response.op = request.op;
+  reply.param_response.param_id = request.param_id;
+  proto::ParamStatus status = proto::ParamStatus::kOk;
+  if (request.op == proto::ParamOp::kSet) {
+    status = set_param(request.param_id, request.value);
+  } else if (request.op != proto::ParamOp::kGet) {
+    status = proto::ParamStatus::kBadOp;  // not reachable: decode checks the enum
+  }
+  float value = 0.0f;
+  if (!get_param(request.param_id, &value)) {
+    status = proto::ParamStatus::kUnknownId;
+    value = 0.0f;
+  }
+  reply.param_response.status = status;
+  reply.param_response.value = value;
+  if (status != proto::ParamStatus::kOk) ++counters_.param_refused;
+  queue(reply);
+}
+
+}  // namespace softjoint::joint

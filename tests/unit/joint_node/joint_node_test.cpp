@@ -1,0 +1,507 @@
+#include "softjoint/joint/joint_node.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "softjoint/protocol/params.hpp"
+
+namespace softjoint::joint {
+namespace {
+
+namespace proto = protocol;
+constexpr uint8_t kNode = 7;
+
+template <typename M>
+proto::CanFrame frame_of(const M& message, uint8_t node = kNode) {
+  proto::CanFrame f;
+  EXPECT_EQ(proto::encode(node, message, &f), proto::EncodeStatus::kOk);
+  return f;
+}
+
+proto::CanFrame arm_frame(proto::ArmAction action) {
+  proto::ArmRequest a;
+  a.action = action;
+  return frame_of(a);
+}
+
+proto::CanFrame param_frame(proto::ParamOp op, uint16_t id, float value) {
+  proto::ParamRequest r;
+  r.op = op;
+  r.param_id = id;
+  r.value = value;
+  return frame_of(r);
+}
+
+class JointNodeTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    config_.joint.stiffness_Nm_per_rad = 25.0;
+    settings_.node_id = kNode;
+    settings_.telemetry_rate_hz = 0;
+    settings_.firmware_build = 1234;
+    ASSERT_EQ(node_.boot(config_, settings_), ConfigError::kOk);
+  }
+
+  // Sensor frames of a joint at rest at theta = 0 with both bladders at 20 kPa.
+  void send_sensors() {
+    proto::PressureSample p;
+    p.pressure_0_kPa = 20.0f;
+    p.pressure_1_kPa = 20.0f;
+    proto::ImuAccel a;
+    a.accel_y_m_per_s2 = 9.80665f;
+    proto::ImuGyro g;
+    EXPECT_EQ(node_.on_plant_frame(frame_of(p)), FrameOutcome::kAccepted);
+    EXPECT_EQ(node_.on_plant_frame(frame_of(a)), FrameOutcome::kAccepted);
+    EXPECT_EQ(node_.on_plant_frame(frame_of(g)), FrameOutcome::kAccepted);
+  }
+
+  // One 1 ms tick with fresh sensors; the frames the node sent are collected.
+  TickOutputs tick() {
+    now_us_ += 1000;
+    send_sensors();
+    const TickOutputs out = node_.tick(node_.take_tick_inputs(now_us_));
+    drain();
+    return out;
+  }
+  void drain() {
+    proto::CanFrame f;
+    while (node_.pop_tx(&f)) {
+      proto::Message m;
+      ASSERT_EQ(proto::decode(f, kNode, &m), proto::DecodeStatus::kOk);
+      sent_.push_back(m);
+      sent_at_us_.push_back(now_us_);
+    }
+  }
+  std::vector<proto::Message> sent_of(proto::MessageKind kind) const {
+    std::vector<proto::Message> out;
+    for (const auto& m : sent_) {
+      if (m.kind == kind) out.push_back(m);
+    }
+    return out;
+  }
+  proto::ParamResponse param(proto::ParamOp op, uint16_t id, float value = 0.0f) {
+    sent_.clear();
+    EXPECT_EQ(node_.on_system_frame(param_frame(op, id, value), now_us_), FrameOutcome::kAccepted);
+    drain();
+    const auto replies = sent_of(proto::MessageKind::kParamResponse);
+    EXPECT_EQ(replies.size(), 1u);
+    return replies.empty() ? proto::ParamResponse{} : replies.back().param_response;
+  }
+  proto::Heartbeat last_heartbeat() const {
+    const auto hb = sent_of(proto::MessageKind::kHeartbeat);
+    return hb.empty() ? proto::Heartbeat{} : hb.back().heartbeat;
+  }
+
+  ControllerConfig config_;
+  JointNodeSettings settings_;
+  JointController controller_;
+  JointNode node_{&controller_};
+  uint64_t now_us_ = 0;
+  std::vector<proto::Message> sent_;
+  std::vector<uint64_t> sent_at_us_;
+};
+
+TEST_F(JointNodeTest, HeartbeatEvery100msWithStateAndCounter) {
+  for (int i = 0; i < 1000; ++i) tick();
+  const auto hb = sent_of(proto::MessageKind::kHeartbeat);
+  ASSERT_EQ(hb.size(), 10u);
+  std::vector<uint64_t> times;
+  for (std::size_t i = 0; i < sent_.size(); ++i) {
+    if (sent_[i].kind == proto::MessageKind::kHeartbeat) times.push_back(sent_at_us_[i]);
+  }
+  EXPECT_EQ(times.front(), 1000u);  // the first tick announces the joint
+  for (std::size_t i = 1; i < times.size(); ++i) EXPECT_EQ(times[i] - times[i - 1], 100000u);
+  for (std::size_t i = 0; i < hb.size(); ++i) {
+    EXPECT_EQ(hb[i].heartbeat.counter, i);
+    EXPECT_EQ(hb[i].heartbeat.state, proto::JointState::kIdle);
+    EXPECT_EQ(hb[i].heartbeat.error_bits, 0u);
+    EXPECT_FALSE(hb[i].heartbeat.loop_overrun);
+  }
+  EXPECT_EQ(node_.counters().ticks, 1000u);
+}
+
+TEST_F(JointNodeTest, HeartbeatAfterStallKeepsPeriodFromNow) {
+  tick();
+  now_us_ += 1000000;  // a one-second stall: one late heartbeat, not ten
+  tick();
+  tick();
+  EXPECT_EQ(sent_of(proto::MessageKind::kHeartbeat).size(), 2u);
+}
+
+TEST_F(JointNodeTest, OverrunFlagReportedOnceInTheNextHeartbeat) {
+  tick();
+  node_.report_loop_timing(0.002f, true);
+  for (int i = 0; i < 200; ++i) tick();
+  const auto hb = sent_of(proto::MessageKind::kHeartbeat);
+  ASSERT_EQ(hb.size(), 3u);
+  EXPECT_FALSE(hb[0].heartbeat.loop_overrun);
+  EXPECT_TRUE(hb[1].heartbeat.loop_overrun);
+  EXPECT_FALSE(hb[2].heartbeat.loop_overrun);
+  EXPECT_EQ(node_.counters().overruns, 1u);
+}
+
+TEST_F(JointNodeTest, ArmModeSetpointAndDisarmOverTheBus) {
+  for (int i = 0; i < 10; ++i) tick();
+  EXPECT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_), FrameOutcome::kAccepted);
+  EXPECT_EQ(controller_.status().state, JointState::kIdle);  // the state machine moves on the next tick
+  tick();
+  EXPECT_TRUE(controller_.state_machine().armed());
+  proto::SetMode mode;
+  mode.mode = proto::ControlMode::kMpc;
+  EXPECT_EQ(node_.on_system_frame(frame_of(mode), now_us_), FrameOutcome::kAccepted);
+  proto::Setpoint sp;
+  sp.theta_goal_rad = 0.5f;
+  sp.stiffness_pressure_kPa = 40.0f;
+  EXPECT_EQ(node_.on_system_frame(frame_of(sp), now_us_), FrameOutcome::kAccepted);
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_EQ(controller_.status().state, JointState::kClosedLoop);
+  EXPECT_EQ(controller_.status().mode, ControlMode::kPositionStiffnessMpc);
+  EXPECT_FLOAT_EQ(controller_.status().theta_goal_rad, 0.5f);
+  EXPECT_FLOAT_EQ(controller_.status().stiffness_pressure_kPa, 40.0f);
+  EXPECT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kDisarm), now_us_), FrameOutcome::kAccepted);
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_EQ(last_heartbeat().state, proto::JointState::kIdle);
+  EXPECT_EQ(node_.counters().commands_accepted, 4u);
+  EXPECT_EQ(node_.counters().commands_refused, 0u);
+}
+
+TEST_F(JointNodeTest, RefusedCommandIsCountedWithItsReason) {
+  tick();
+  proto::SetMode mode;
+  mode.mode = proto::ControlMode::kMpc;
+  EXPECT_EQ(node_.on_system_frame(frame_of(mode), now_us_), FrameOutcome::kRefused);
+  EXPECT_EQ(node_.counters().commands_refused, 1u);
+  EXPECT_EQ(node_.counters().last_command_status, CommandStatus::kRefusedNotArmed);
+  EXPECT_EQ(node_.counters().last_refused_kind, proto::MessageKind::kSetMode);
+  EXPECT_EQ(node_.last_outcome(), FrameOutcome::kRefused);
+  // A clear_faults with nothing latched or a direct pressure above the limit is refused too, not ignored.
+  proto::DirectPressure dp;
+  dp.pressure_d0_kPa = 200.0f;  // inside the signal's range, above P_max
+  EXPECT_EQ(node_.on_system_frame(frame_of(dp), now_us_), FrameOutcome::kRefused);
+  EXPECT_EQ(node_.counters().last_command_status, CommandStatus::kRefusedOutOfRange);
+}
+
+TEST_F(JointNodeTest, GarbageFramesAreCountedAndChangeNothing) {
+  tick();
+  proto::CanFrame short_frame = arm_frame(proto::ArmAction::kArm);
+  short_frame.dlc = 3;
+  EXPECT_EQ(node_.on_system_frame(short_frame, now_us_), FrameOutcome::kMalformed);
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kWrongDlc);
+
+  proto::CanFrame unknown{};
+  unknown.id = proto::make_id(kNode, 0x1F);
+  unknown.dlc = 8;
+  EXPECT_EQ(node_.on_system_frame(unknown, now_us_), FrameOutcome::kUnknown);
+
+  proto::CanFrame reserved = arm_frame(proto::ArmAction::kArm);
+  reserved.id = 0x000;
+  EXPECT_EQ(node_.on_system_frame(reserved, now_us_), FrameOutcome::kMalformed);
+  reserved.id = 0x7FF;
+  EXPECT_EQ(node_.on_system_frame(reserved, now_us_), FrameOutcome::kMalformed);
+
+  proto::CanFrame bad_enum = arm_frame(proto::ArmAction::kArm);
+  bad_enum.data[0] = 0xEE;
+  EXPECT_EQ(node_.on_system_frame(bad_enum, now_us_), FrameOutcome::kMalformed);
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kOutOfRange);
+
+  proto::CanFrame nan_value = param_frame(proto::ParamOp::kSet, proto::param_id::kCommandTimeoutS, 1.0f);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&nan_value.data[4], &nan, 4);
+  EXPECT_EQ(node_.on_system_frame(nan_value, now_us_), FrameOutcome::kMalformed);
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kNotANumber);
+
+  // Valid frames that are not for us.
+  EXPECT_EQ(node_.on_system_frame(frame_of(proto::ArmRequest{proto::ArmAction::kArm}, 8), now_us_),
+            FrameOutcome::kIgnored);
+  EXPECT_EQ(node_.on_system_frame(frame_of(proto::Heartbeat{}), now_us_), FrameOutcome::kIgnored);
+  EXPECT_EQ(node_.on_system_frame(frame_of(proto::ValveCommand{}), now_us_), FrameOutcome::kWrongBus);
+  EXPECT_EQ(node_.on_plant_frame(arm_frame(proto::ArmAction::kArm)), FrameOutcome::kWrongBus);
+
+  // Random bytes under every id.
+  const uint32_t before_random = node_.counters().frames_received;
+  uint32_t random_frames = 0;
+  uint32_t x = 12345;
+  for (uint32_t id = 0; id <= 0x7FF; ++id) {
+    proto::CanFrame f{};
+    f.id = id;
+    f.dlc = static_cast<uint8_t>(id % 9);
+    for (auto& b : f.data) {
+      x = x * 1103515245u + 12345u;
+      b = static_cast<uint8_t>(x >> 24);
+    }
+    if (proto::command_of(id) == proto::ArmRequest::kCommand || proto::command_of(id) == 0x02) continue;
+    node_.on_system_frame(f, now_us_);
+    node_.on_plant_frame(f);
+    ++random_frames;
+  }
+  const JointNodeCounters& c = node_.counters();
+  EXPECT_GE(c.malformed_frames, 5u);
+  EXPECT_GE(c.unknown_frames, 1u);
+  // Every frame lands in exactly one outcome counter or was a stored plant sample / answered request.
+  EXPECT_LE(c.ignored_frames + c.malformed_frames + c.unknown_frames + c.wrong_bus_frames, c.frames_received);
+  EXPECT_EQ(c.frames_received, before_random + 2u * random_frames);
+  for (int i = 0; i < 10; ++i) tick();
+  EXPECT_FALSE(controller_.state_machine().armed());
+}
+
+TEST_F(JointNodeTest, EmergencyStopLatchesAndHeartbeatShowsTheBit) {
+  tick();
+  node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_);
+  tick();
+  EXPECT_EQ(node_.on_system_frame(frame_of(proto::EmergencyStop{}), now_us_), FrameOutcome::kAccepted);
+  const TickOutputs out = tick();
+  EXPECT_FLOAT_EQ(out.valve_command[0], -1.0f);
+  EXPECT_FLOAT_EQ(out.valve_command[1], -1.0f);
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_EQ(last_heartbeat().state, proto::JointState::kFault);
+  EXPECT_EQ(last_heartbeat().error_bits & proto::error_bit::kEmergencyStop, proto::error_bit::kEmergencyStop);
+  EXPECT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kClearFaults), now_us_), FrameOutcome::kAccepted);
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_EQ(last_heartbeat().state, proto::JointState::kIdle);
+  EXPECT_EQ(last_heartbeat().error_bits, 0u);
+}
+
+TEST_F(JointNodeTest, CommandTimeoutWithoutOperatorFrames) {
+  tick();
+  node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_);
+  for (int i = 0; i < 400; ++i) {
+    if (i % 100 == 0) node_.on_system_frame(frame_of(proto::OperatorHeartbeat{}), now_us_);
+    tick();
+  }
+  EXPECT_TRUE(controller_.state_machine().armed());
+  for (int i = 0; i < 700; ++i) tick();  // 0.5 s default timeout
+  EXPECT_EQ(last_heartbeat().state, proto::JointState::kFault);
+  EXPECT_NE(last_heartbeat().error_bits & proto::error_bit::kCommandTimeout, 0u);
+}
+
+TEST_F(JointNodeTest, VersionReply) {
+  tick();
+  sent_.clear();
+  EXPECT_EQ(node_.on_system_frame(frame_of(proto::VersionRequest{}), now_us_), FrameOutcome::kAccepted);
+  drain();
+  const auto r = sent_of(proto::MessageKind::kVersionReply);
+  ASSERT_EQ(r.size(), 1u);
+  EXPECT_EQ(r[0].version_reply.protocol_major, proto::kProtocolVersionMajor);
+  EXPECT_EQ(r[0].version_reply.protocol_minor, proto::kProtocolVersionMinor);
+  EXPECT_EQ(r[0].version_reply.firmware_minor, settings_.firmware_minor);
+  EXPECT_EQ(r[0].version_reply.param_schema, proto::kParamSchemaVersion);
+}
+
+TEST_F(JointNodeTest, ParamGetReturnsConfiguredValues) {
+  tick();
+  auto r = param(proto::ParamOp::kGet, proto::param_id::kCommandTimeoutS);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_FLOAT_EQ(r.value, config_.supervisor.command_timeout_s);
+  r = param(proto::ParamOp::kGet, proto::param_id::kNodeId);
+  EXPECT_FLOAT_EQ(r.value, kNode);
+  r = param(proto::ParamOp::kGet, proto::param_id::kFirmwareBuild);
+  EXPECT_FLOAT_EQ(r.value, 1234.0f);
+  r = param(proto::ParamOp::kGet, proto::param_id::kPidKp);
+  EXPECT_FLOAT_EQ(r.value, config_.pid.kp_per_kPa);
+  r = param(proto::ParamOp::kGet, 999);
+  EXPECT_EQ(r.status, proto::ParamStatus::kUnknownId);
+  // Every parameter of the table can be read.
+  for (const auto& info : proto::kParamTable) EXPECT_TRUE(node_.get_param(info.id, nullptr)) << info.name;
+}
+
+TEST_F(JointNodeTest, ParamSetWhileDisarmedReachesTheController) {
+  tick();
+  auto r = param(proto::ParamOp::kSet, proto::param_id::kCommandTimeoutS, 1.25f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_FLOAT_EQ(r.value, 1.25f);
+  EXPECT_FLOAT_EQ(controller_.config().supervisor.command_timeout_s, 1.25f);
+  r = param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 120.0f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.pressure_max_kPa, 120.0);
+  r = param(proto::ParamOp::kSet, proto::param_id::kStiffnessMKPaPerRad, -30.0f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_TRUE(controller_.config().explicit_stiffness_slope);
+  EXPECT_DOUBLE_EQ(controller_.config().stiffness_slope_kPa_per_rad, -30.0);
+  r = param(proto::ParamOp::kSet, proto::param_id::kMpcWeightQ, 2000.0f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_DOUBLE_EQ(controller_.config().mpc_weights.angle_per_rad2, 2000.0);
+}
+
+TEST_F(JointNodeTest, ParamSetWhileArmedIsRefusedAndChangesNothing) {
+  tick();
+  node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_);
+  tick();
+  ASSERT_TRUE(controller_.state_machine().armed());
+  const auto r = param(proto::ParamOp::kSet, proto::param_id::kCommandTimeoutS, 1.25f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kBusyArmed);
+  EXPECT_FLOAT_EQ(r.value, config_.supervisor.command_timeout_s);
+  EXPECT_FLOAT_EQ(controller_.config().supervisor.command_timeout_s, config_.supervisor.command_timeout_s);
+  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 10.0f).status,
+            proto::ParamStatus::kBusyArmed);
+  EXPECT_EQ(node_.counters().param_refused, 2u);
+}
+
+TEST_F(JointNodeTest, ParamSetCannotRaiseCompiledLimits) {
+  tick();
+  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 200.0f).status,
+            proto::ParamStatus::kOutOfRange);
+  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kThetaMaxRad, 1.6f).status,
+            proto::ParamStatus::kOutOfRange);
+  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kFirmwareBuild, 1.0f).status,
+            proto::ParamStatus::kReadOnly);
+  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 10.5f).status,
+            proto::ParamStatus::kNotInteger);
+  EXPECT_EQ(param(proto::ParamOp::kSet, 999, 1.0f).status, proto::ParamStatus::kUnknownId);
+  EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.pressure_max_kPa, config_.mpc_limits.pressure_max_kPa);
+}
+
+TEST_F(JointNodeTest, ParamSetRefusedByConfigureKeepsTheOldConfig) {
+  tick();
+  // Inside the table's range, but theta_min above theta_max is an invalid MPC configuration.
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kThetaMaxRad, 0.0f).status, proto::ParamStatus::kOk);
+  const auto r = param(proto::ParamOp::kSet, proto::param_id::kThetaMinRad, 0.0f);
+  if (r.status == proto::ParamStatus::kOk) {
+    // Equal limits are valid for the MPC; then the config must carry them.
+    EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.theta_min_rad, 0.0);
+  } else {
+    EXPECT_EQ(r.status, proto::ParamStatus::kOutOfRange);
+    EXPECT_NE(node_.counters().last_config_error, ConfigError::kOk);
+    EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.theta_min_rad, config_.mpc_limits.theta_min_rad);
+  }
+  // All MPC weights zero is refused by the MPC: the last one can't be set to 0.
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kMpcWeightQ, 0.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kMpcWeightR, 0.0f).status, proto::ParamStatus::kOk);
+  const auto s = param(proto::ParamOp::kSet, proto::param_id::kMpcWeightS, 0.0f);
+  EXPECT_EQ(s.status, proto::ParamStatus::kOutOfRange);
+  EXPECT_EQ(node_.counters().last_config_error, ConfigError::kMpc);
+  EXPECT_GT(controller_.config().mpc_weights.pressure_per_kPa2, 0.0);
+}
+
+TEST_F(JointNodeTest, TelemetryAtTheConfiguredRate) {
+  tick();
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
+  sent_.clear();
+  for (int i = 0; i < 1000; ++i) tick();
+  const auto state = sent_of(proto::MessageKind::kTelemetryState);
+  const auto control = sent_of(proto::MessageKind::kTelemetryControl);
+  EXPECT_EQ(state.size(), 50u);
+  EXPECT_EQ(control.size(), 50u);
+  EXPECT_NEAR(state.back().telemetry_state.pressure_0_kPa, controller_.status().pressure_kPa[0], 0.02f);
+  EXPECT_EQ(control.back().telemetry_control.mpc_status, proto::MpcStatus::kNotRun);
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 0.0f).status, proto::ParamStatus::kOk);
+  sent_.clear();
+  for (int i = 0; i < 100; ++i) tick();
+  EXPECT_TRUE(sent_of(proto::MessageKind::kTelemetryState).empty());
+}
+
+TEST_F(JointNodeTest, NodeIdParameterMovesTheNode) {
+  tick();
+  const auto r = param(proto::ParamOp::kSet, proto::param_id::kNodeId, 9.0f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_EQ(node_.settings().node_id, 9);
+  EXPECT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_), FrameOutcome::kIgnored);
+  EXPECT_EQ(node_.on_system_frame(frame_of(proto::ArmRequest{proto::ArmAction::kArm}, 9), now_us_),
+            FrameOutcome::kAccepted);
+}
+
+TEST_F(JointNodeTest, PlantFramesBecomeTickInputs) {
+  proto::PressureSample p;
+  p.pressure_0_kPa = 12.345f;
+  p.pressure_1_kPa = 67.891f;
+  proto::ImuAccel a;
+  a.accel_x_m_per_s2 = -1.5f;
+  a.accel_y_m_per_s2 = 9.5f;
+  proto::ImuGyro g;
+  g.gyro_z_rad_per_s = 0.125f;
+  node_.on_plant_frame(frame_of(p));
+  node_.on_plant_frame(frame_of(a));
+  TickInputs in = node_.take_tick_inputs(5000);
+  EXPECT_EQ(in.now_us, 5000u);
+  EXPECT_TRUE(in.pressure_fresh);
+  EXPECT_EQ(in.pressure_kPa[0], 12.345f);  // float32 on the wire: exact
+  EXPECT_EQ(in.pressure_kPa[1], 67.891f);
+  EXPECT_FALSE(in.imu_fresh);  // the gyro half is missing
+  node_.on_plant_frame(frame_of(g));
+  in = node_.take_tick_inputs(6000);
+  EXPECT_FALSE(in.pressure_fresh);
+  EXPECT_EQ(in.pressure_kPa[0], 12.345f);  // held
+  EXPECT_TRUE(in.imu_fresh);
+  EXPECT_EQ(in.imu.accel_x_m_per_s2, -1.5f);
+  EXPECT_EQ(in.imu.accel_y_m_per_s2, 9.5f);
+  EXPECT_EQ(in.imu.gyro_z_rad_per_s, 0.125f);
+  EXPECT_FALSE(node_.take_tick_inputs(7000).imu_fresh);
+  // Another node's samples are not ours.
+  EXPECT_EQ(node_.on_plant_frame(frame_of(p, 8)), FrameOutcome::kIgnored);
+}
+
+TEST_F(JointNodeTest, LockstepTickAndValveCommandFrame) {
+  uint32_t seq = 0, t = 0;
+  EXPECT_FALSE(node_.take_lockstep_tick(&seq, &t));
+  proto::LockstepTick lt;
+  lt.sequence = 41;
+  lt.time_us = 42000;
+  EXPECT_EQ(node_.on_plant_frame(frame_of(lt)), FrameOutcome::kAccepted);
+  ASSERT_TRUE(node_.take_lockstep_tick(&seq, &t));
+  EXPECT_EQ(seq, 41u);
+  EXPECT_EQ(t, 42000u);
+  EXPECT_FALSE(node_.take_lockstep_tick(&seq, &t));
+
+  TickOutputs out;
+  out.valve_command[0] = 0.123456789f;
+  out.valve_command[1] = -0.75f;
+  proto::CanFrame f;
+  ASSERT_TRUE(node_.valve_command_frame(out, &f));
+  proto::ValveCommand v;
+  ASSERT_EQ(proto::decode(f, kNode, &v), proto::DecodeStatus::kOk);
+  EXPECT_EQ(v.valve_0, out.valve_command[0]);
+  EXPECT_EQ(v.valve_1, out.valve_command[1]);
+  out.valve_command[0] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(node_.valve_command_frame(out, &f));
+}
+
+TEST_F(JointNodeTest, FullTransmitRingDropsNewFramesAndCountsThem) {
+  for (std::size_t i = 0; i < JointNode::kTxCapacity + 5; ++i) {
+    node_.on_system_frame(frame_of(proto::VersionRequest{}), 0);
+  }
+  EXPECT_EQ(node_.tx_pending(), JointNode::kTxCapacity);
+  EXPECT_EQ(node_.counters().tx_overflows, 5u);
+  proto::CanFrame f;
+  std::size_t n = 0;
+  while (node_.pop_tx(&f)) ++n;
+  EXPECT_EQ(n, JointNode::kTxCapacity);
+  EXPECT_FALSE(node_.pop_tx(nullptr));
+}
+
+TEST(JointNodeBoot, InvalidSettingsOrConfigFailTheBoot) {
+  JointController controller;
+  JointNode node(&controller);
+  JointNodeSettings bad;
+  bad.node_id = 0;
+  EXPECT_EQ(validate(bad), JointNodeSettingsStatus::kBadNodeId);
+  EXPECT_EQ(node.boot(ControllerConfig{}, bad), ConfigError::kLimits);
+  EXPECT_EQ(controller.status().state, JointState::kBoot);  // latched on the next tick
+  node.tick(TickInputs{});
+  EXPECT_EQ(controller.status().state, JointState::kFault);
+
+  JointNodeSettings rate;
+  rate.telemetry_rate_hz = 2000;
+  EXPECT_EQ(validate(rate), JointNodeSettingsStatus::kBadTelemetryRate);
+  JointNodeSettings hb;
+  hb.heartbeat_period_us = 0;
+  EXPECT_EQ(validate(hb), JointNodeSettingsStatus::kBadHeartbeatPeriod);
+
+  JointController c2;
+  JointNode n2(&c2);
+  ControllerConfig cfg;
+  cfg.inner_period_s = 0.5f;
+  EXPECT_EQ(n2.boot(cfg, JointNodeSettings{}), ConfigError::kTiming);
+}
+
+TEST(JointNodeStrings, EveryValueHasAName) {
+  EXPECT_STREQ(to_string(FrameOutcome::kMalformed), "malformed");
+  EXPECT_STREQ(to_string(FrameOutcome::kWrongBus), "wrong bus");
+  EXPECT_STREQ(to_string(JointNodeSettingsStatus::kOk), "ok");
+  EXPECT_STREQ(to_string(static_cast<FrameOutcome>(99)), "unknown");
+}
+
+}  // namespace
+}  // namespace softjoint::joint
