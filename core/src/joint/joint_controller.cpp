@@ -55,6 +55,7 @@ const char* to_string(ConfigError error) {
     case ConfigError::kTiming: return "inner period outside (0, 5 ms] or MPC period outside 1..20 ticks";
     case ConfigError::kDiscretization: return "the model cannot be discretized at the MPC step";
     case ConfigError::kMpc: return "MPC weights, limits or settings invalid";
+    case ConfigError::kBaselineMpc: return "2-state baseline weights, limits or settings invalid";
     case ConfigError::kPid: return "PID parameters invalid";
     case ConfigError::kFilter: return "Kalman filter parameters invalid";
     case ConfigError::kStiffness: return "stiffness target parameters invalid";
@@ -100,7 +101,15 @@ ConfigError JointController::configure(const ControllerConfig& c) {
       control::mpc::ConfigStatus::kOk) {
     return ConfigError::kMpc;
   }
+  {
+    control::baseline::TwoStateMpc<float, kMpcHorizon> probe;
+    if (probe.configure(c.joint, mpc_dt_s, c.baseline_weights, c.baseline_limits, c.baseline_settings) !=
+        control::baseline::TwoStateConfigStatus::kOk) {
+      return ConfigError::kBaselineMpc;
+    }
+  }
   // Everything is valid: only now touch the running objects.
+  baseline_.configure(c.joint, mpc_dt_s, c.baseline_weights, c.baseline_limits, c.baseline_settings);
   if (mpc_.configure(discrete, c.mpc_weights, mpc_limits, c.mpc_settings) != control::mpc::ConfigStatus::kOk) {
     return ConfigError::kMpc;
   }
@@ -140,9 +149,6 @@ CommandStatus JointController::disarm(uint64_t now_us) {
 }
 
 CommandStatus JointController::set_mode(uint8_t mode, uint64_t now_us) {
-  // The 2-state baseline runs only in the simulator's comparison (it needs no pressure states); the joint's own
-  // modes are the ones below.
-  if (mode == static_cast<uint8_t>(ControlMode::kBaselineMpc)) return CommandStatus::kRefusedInvalidMode;
   const CommandStatus s = state_machine_.set_mode(mode);
   if (s == CommandStatus::kAccepted) last_command_us_ = now_us;
   return s;
@@ -247,6 +253,8 @@ void JointController::on_mode_entry() {
     pid_[i].reset();
   }
   mpc_.reset_warm_start();
+  baseline_.reset_warm_start();
+  baseline_input_rad_ = status_.theta_rad;  // the angle the joint holds now
   ticks_since_mpc_ = static_cast<uint32_t>(config_.mpc_period_ticks);  // solve in the first tick
 }
 
@@ -277,6 +285,21 @@ void JointController::run_mpc() {
   }
 }
 
+void JointController::run_baseline() {
+  const auto& solution = baseline_.solve(status_.theta_rad, status_.thetadot_rad_per_s, baseline_input_rad_,
+                                         theta_goal_rad_);
+  baseline_input_rad_ = solution.first_input_rad;
+  status_.mpc_iterations = solution.iterations;
+  status_.mpc_status = solution.iterations >= config_.baseline_settings.max_iterations ? SolveStatus::kIterationCap
+                                                                                       : SolveStatus::kSolved;
+  ++status_.mpc_solves;
+  const control::baseline::PressurePair pd = control::baseline::pressures_for_equilibrium_angle(
+      config_.joint, baseline_input_rad_, stiffness_pressure_kPa_, static_cast<float>(config_.mpc_limits.pressure_min_kPa),
+      static_cast<float>(config_.mpc_limits.pressure_max_kPa));
+  desired_[0] = pd.p_d0_kPa;
+  desired_[1] = pd.p_d1_kPa;
+}
+
 void JointController::choose_desired_pressures(bool* mpc_ran) {
   if (!running_ || running_mode_ != state_machine_.mode()) on_mode_entry();
   switch (running_mode_) {
@@ -293,9 +316,15 @@ void JointController::choose_desired_pressures(bool* mpc_ran) {
         *mpc_ran = true;
       }
       break;
-    case ControlMode::kVent:
     case ControlMode::kBaselineMpc:
-      break;  // not reachable: the state machine and set_mode() keep these out of kClosedLoop
+      if (++ticks_since_mpc_ >= static_cast<uint32_t>(config_.mpc_period_ticks)) {
+        ticks_since_mpc_ = 0;
+        run_baseline();
+        *mpc_ran = true;
+      }
+      break;
+    case ControlMode::kVent:
+      break;  // not reachable: the state machine keeps kVent out of kClosedLoop
   }
 }
 

@@ -1,7 +1,7 @@
 #include "softjoint/model/joint_model.hpp"
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <cmath>
 
 namespace softjoint::model {
@@ -102,8 +102,11 @@ DiscretizeStatus discretize(const ContinuousModel& model, double dt_s, Discretiz
     const StateMatrix<double> left = identity - model.A * (0.5 * dt_s);
     const Eigen::FullPivLU<StateMatrix<double>> lu(left);
     if (!lu.isInvertible()) return DiscretizeStatus::kSingular;
-    out->Ad = lu.solve(identity + model.A * (0.5 * dt_s));
-    out->Bd = lu.solve(model.B * dt_s);
+    // The fixed-size 4x4 inverse (cofactors) rather than lu.solve(): FullPivLU's solve goes through Eigen's
+    // blocked triangular solver, which links malloc for its workspace (the firmware's heap check rejects it).
+    const StateMatrix<double> inverse = left.inverse();
+    out->Ad = inverse * (identity + model.A * (0.5 * dt_s));
+    out->Bd = inverse * (model.B * dt_s);
   } else {
     // exp([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, I]]; defined although A itself is singular.
     Eigen::Matrix<double, kStates + kInputs, kStates + kInputs> augmented;
@@ -132,9 +135,11 @@ bool is_controllable(const StateMatrix<double>& A, const InputMatrix<double>& B,
     c.row(r) /= n;
   }
   const StateMatrix<double> gram = c * c.transpose();
-  const Eigen::SelfAdjointEigenSolver<StateMatrix<double>> eig(gram, Eigen::EigenvaluesOnly);
-  const auto& values = eig.eigenvalues();  // ascending
-  return values(kStates - 1) > 0.0 && values(0) > relative_tol * relative_tol * values(kStates - 1);
+  // The Gram matrix is symmetric positive semi-definite, so its singular values are its eigenvalues. Jacobi SVD
+  // without QR preconditioner rather than SelfAdjointEigenSolver: the latter's tridiagonalization links malloc.
+  const Eigen::JacobiSVD<StateMatrix<double>, Eigen::NoQRPreconditioner> svd(gram);
+  const auto& values = svd.singularValues();  // descending
+  return values(0) > 0.0 && values(kStates - 1) > relative_tol * relative_tol * values(0);
 }
 
 }  // namespace softjoint::model

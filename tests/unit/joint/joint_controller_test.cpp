@@ -220,11 +220,14 @@ TEST_F(JointControllerTest, EmergencyStopVentsAtTheNextTick) {
   EXPECT_EQ(controller_.status().latched_faults, kFaultEmergencyStop);
 }
 
-TEST_F(JointControllerTest, TheBaselineModeIsNotAJointMode) {
-  run(0.01);
-  controller_.arm(now_us_);
-  EXPECT_EQ(controller_.set_mode(static_cast<uint8_t>(ControlMode::kBaselineMpc), now_us_),
-            CommandStatus::kRefusedInvalidMode);
+TEST_F(JointControllerTest, BaselineModeReachesTheAngleGoal) {
+  arm_into(ControlMode::kBaselineMpc);
+  ASSERT_EQ(controller_.set_setpoint(static_cast<float>(-30.0 * kDegToRad), 40.0f, now_us_), CommandStatus::kAccepted);
+  run(4.0);
+  EXPECT_EQ(controller_.status().latched_faults, 0);
+  EXPECT_NEAR(plant_.theta, -30.0 * kDegToRad, 1.5 * kDegToRad);
+  // The antagonistic split keeps the pressure sum at 2 P_S.
+  EXPECT_NEAR(plant_.p[0] + plant_.p[1], 80.0, 4.0);
   EXPECT_EQ(controller_.set_mode(200, now_us_), CommandStatus::kRefusedInvalidMode);
 }
 

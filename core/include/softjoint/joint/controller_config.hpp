@@ -2,6 +2,7 @@
 // Everything the joint controller is configured with, in internal units. One struct so that a parameter file,
 // the bus's parameter table and the firmware's flash record all fill the same thing.
 
+#include "softjoint/control/baseline/two_state_mpc.hpp"
 #include "softjoint/control/mpc/mpc_types.hpp"
 #include "softjoint/control/pid.hpp"
 #include "softjoint/control/stiffness_targets.hpp"
@@ -31,6 +32,10 @@ struct ControllerConfig {
   control::mpc::MpcWeights mpc_weights;
   control::mpc::MpcLimits mpc_limits;
   control::mpc::MpcSettings mpc_settings;
+  // The 2-state baseline (ControlMode::kBaselineMpc), run at the same rate for the comparison of Table I.
+  control::baseline::TwoStateWeights baseline_weights;
+  control::baseline::TwoStateLimits baseline_limits;
+  control::baseline::TwoStateSettings baseline_settings;
   control::PidParams<float> pid;                    // the same gains for both bladders
   estimation::JointFilterParams<float> filter;      // the model coupling is filled in by configure()
   FilterModel filter_model = FilterModel::kEquilibriumPlane;
@@ -45,8 +50,9 @@ struct ControllerConfig {
     mpc_limits.theta_max_rad = 1.309;
     // The equilibrium-plane model has a ~4 Hz pole pair; the filter's expansion of exp(A dt) needs short steps.
     filter.gates.max_step_s = 0.005f;
-    pid.kp_per_kPa = 0.08f;
-    pid.ki_per_kPa_s = 0.8f;
+    // The loop tools/sysid identified a and b with (sim_host/params/controller_identified.ini).
+    pid.kp_per_kPa = 0.05f;
+    pid.ki_per_kPa_s = 0.5f;
     pid.kd_s_per_kPa = 0.0f;
     pid.derivative_filter_s = 0.005f;
   }
@@ -58,6 +64,7 @@ enum class ConfigError : uint8_t {
   kTiming,          // inner period outside (0, 5 ms] or MPC period outside 1..20 ticks
   kDiscretization,  // the model could not be discretized at the MPC step
   kMpc,             // the MPC refused weights, limits or settings
+  kBaselineMpc,     // the 2-state baseline refused its weights, limits or settings
   kPid,
   kFilter,
   kStiffness,

@@ -85,6 +85,7 @@ class JointController {
   void enter_safe_state();
   void choose_desired_pressures(bool* mpc_ran);
   void run_mpc();
+  void run_baseline();
   void on_mode_entry();
   uint16_t still_active_faults() const;
 
@@ -92,6 +93,8 @@ class JointController {
   bool configured_ = false;
   JointStateMachine state_machine_;
   Mpc mpc_;
+  control::baseline::TwoStateMpc<float, kMpcHorizon> baseline_;
+  float baseline_input_rad_ = 0.0f;  // theta_e applied last by the baseline
   control::StiffnessTargetParams<float> stiffness_;
   estimation::JointFilterParams<float> filter_params_;
   estimation::ModelAccelRow<float> accel_row_;

@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_baseline SOURCES two_state_mpc_test.cpp)

@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_spd_inverse SOURCES spd_inverse_test.cpp)
