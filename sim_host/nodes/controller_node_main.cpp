@@ -1,0 +1,289 @@
+// softjoint_controller_node: the joint's controller as a Linux process -- core's JointNode + JointController on
+// hal/linux's SocketCanBus (system bus vcan0, plant I/O bus vcan1).
+//
+//   lockstep (default): one controller tick per lockstep_tick frame, at the tick's time. System-bus frames are
+//     applied when the tick arrives, with the tick's time (as the in-process loop applies operator events).
+//     With --trace FILE every tick's controller status goes to FILE (controller_trace.hpp).
+//   --realtime: its own 1 kHz loop on absolute CLOCK_MONOTONIC deadlines (sleep_until_ns), optionally
+//     SCHED_FIFO (--fifo PRIO) and mlockall (--mlockall); at exit it prints a cyclictest-like wake-up latency
+//     histogram, min / avg / max and the missed deadlines.
+
+#include <poll.h>
+#include <sched.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "controller_config_file.hpp"
+#include "controller_trace.hpp"
+#include "latency_histogram.hpp"
+#include "operator_frames.hpp"
+#include "softjoint/hal/linux/monotonic_clock.hpp"
+#include "softjoint/hal/linux/socketcan_bus.hpp"
+#include "softjoint/joint/joint_node.hpp"
+
+namespace {
+
+using namespace softjoint;
+namespace proto = protocol;
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+struct Options {
+  bool realtime = false;
+  std::string system_if = "vcan0";
+  std::string plant_if = "vcan1";
+  int node = 1;
+  std::string controller_file;
+  std::vector<std::string> sets;
+  int telemetry_hz = 100;
+  double duration_s = 0.0;  // realtime: 0 = until SIGINT/SIGTERM
+  int fifo_priority = 0;
+  bool mlock = false;
+  std::string trace;
+  double idle_exit_s = 0.0;  // lockstep: exit after this long without a tick once ticks came (0 = never)
+  bool quiet = false;
+  bool spin = false;  // lockstep: busy-wait on the sockets instead of poll() (see bus_endpoint.hpp)
+};
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: softjoint_controller_node [--realtime] [--system IF] [--plant IF] [--node N]\n"
+               "  [--controller FILE] [--set key=value]... [--telemetry-hz N] [--duration S] [--fifo PRIO]\n"
+               "  [--mlockall] [--trace FILE] [--idle-exit S] [--quiet] [--spin]\n");
+  return 2;
+}
+
+bool parse(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&](std::string* v) {
+      if (i + 1 >= argc) return false;
+      *v = argv[++i];
+      return true;
+    };
+    std::string v;
+    if (a == "--realtime") o->realtime = true;
+    else if (a == "--lockstep") o->realtime = false;
+    else if (a == "--mlockall") o->mlock = true;
+    else if (a == "--quiet") o->quiet = true;
+    else if (a == "--spin") o->spin = true;
+    else if (a == "--system" && next(&v)) o->system_if = v;
+    else if (a == "--plant" && next(&v)) o->plant_if = v;
+    else if (a == "--node" && next(&v)) o->node = std::atoi(v.c_str());
+    else if (a == "--controller" && next(&v)) o->controller_file = v;
+    else if (a == "--set" && next(&v)) o->sets.push_back(v);
+    else if (a == "--telemetry-hz" && next(&v)) o->telemetry_hz = std::atoi(v.c_str());
+    else if (a == "--duration" && next(&v)) o->duration_s = std::atof(v.c_str());
+    else if (a == "--fifo" && next(&v)) o->fifo_priority = std::atoi(v.c_str());
+    else if (a == "--trace" && next(&v)) o->trace = v;
+    else if (a == "--idle-exit" && next(&v)) o->idle_exit_s = std::atof(v.c_str());
+    else return false;
+  }
+  return true;
+}
+
+bool file_exists(const std::string& path) {
+  struct stat st{};
+  return ::stat(path.c_str(), &st) == 0;
+}
+
+class ControllerNode {
+ public:
+  ControllerNode(const Options& o, joint::JointNode* node, hal::SocketCanBus* system, hal::SocketCanBus* plant)
+      : o_(o), node_(node), system_(system), plant_(plant) {}
+
+  int run_lockstep();
+  int run_realtime();
+
+ private:
+  void handle_system(const proto::CanFrame& f, uint64_t now_us) {
+    if (node_->on_system_frame(f, now_us) == joint::FrameOutcome::kRefused && trace_.is_open()) {
+      closed_loop::OperatorAction action;
+      if (nodes::operator_action_of(f, &action)) {
+        trace_.refusal(closed_loop::Refusal{now_us, action, node_->counters().last_command_status});
+      }
+    }
+  }
+  void send_outputs(const joint::TickOutputs& out) {
+    proto::CanFrame f;
+    if (node_->valve_command_frame(out, &f)) plant_->send(f, 1000000);
+    while (node_->pop_tx(&f)) {
+      if (system_->send(f, 0) != hal::CanStatus::kOk) ++tx_failures_;
+    }
+  }
+  void print_counters() const {
+    const joint::JointNodeCounters& c = node_->counters();
+    const joint::ControllerStatus& s = node_->controller().status();
+    std::fprintf(stderr,
+                 "[controller] ticks %u, frames %u, accepted %u, refused %u, malformed %u, unknown %u, ignored %u, "
+                 "wrong bus %u, params %u (refused %u), tx overflow %u, tx failed %llu, overruns %u; state %s, "
+                 "faults 0x%03x\n",
+                 c.ticks, c.frames_received, c.commands_accepted, c.commands_refused, c.malformed_frames,
+                 c.unknown_frames, c.ignored_frames, c.wrong_bus_frames, c.param_requests, c.param_refused,
+                 c.tx_overflows, static_cast<unsigned long long>(tx_failures_), c.overruns,
+                 joint::to_string(s.state), static_cast<unsigned>(s.latched_faults));
+  }
+
+  const Options& o_;
+  joint::JointNode* node_;
+  hal::SocketCanBus* system_;
+  hal::SocketCanBus* plant_;
+  nodes::TraceWriter trace_;
+  uint64_t tx_failures_ = 0;
+};
+
+int ControllerNode::run_lockstep() {
+  std::string error;
+  if (!o_.trace.empty() && !trace_.open(o_.trace, &error)) {
+    std::fprintf(stderr, "softjoint_controller_node: %s\n", error.c_str());
+    return 1;
+  }
+  std::vector<proto::CanFrame> pending;  // system frames waiting for the next tick's time
+  pending.reserve(64);
+  bool ticked = false;
+  pollfd fds[2] = {{system_->native_handle(), POLLIN, 0}, {plant_->native_handle(), POLLIN, 0}};
+  hal::MonotonicClock clock;
+  int64_t last_tick_ns = clock.now_ns();
+  bool flushed = false;
+  proto::CanFrame f;
+  while (!g_stop) {
+    if (o_.spin) {
+      // Busy-wait, but still flush the trace once the bus has been quiet for a while.
+      if (clock.now_ns() - last_tick_ns > 200000000 && !flushed) {
+        trace_.flush();
+        flushed = true;
+      }
+    } else {
+      const int r = ::poll(fds, 2, 200);
+      if (r < 0 && errno != EINTR) break;
+      if (r == 0) trace_.flush();  // idle: the plant node may be waiting to merge the trace
+    }
+    while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) pending.push_back(f);
+    while (plant_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) {
+      node_->on_plant_frame(f);
+      uint32_t seq = 0, time_us = 0;
+      if (!node_->take_lockstep_tick(&seq, &time_us)) continue;
+      // Everything the operator sent before this tick is in the system socket by now (bus_endpoint.hpp).
+      while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) pending.push_back(f);
+      const uint64_t now_us = time_us;
+      for (const proto::CanFrame& p : pending) handle_system(p, now_us);
+      pending.clear();
+      const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
+      send_outputs(out);
+      trace_.row(nodes::trace_row(now_us, node_->controller().status(), out));
+      ticked = true;
+      flushed = false;
+      last_tick_ns = clock.now_ns();
+    }
+    if (ticked && o_.idle_exit_s > 0 &&
+        static_cast<double>(clock.now_ns() - last_tick_ns) * 1e-9 > o_.idle_exit_s) {
+      break;
+    }
+  }
+  trace_.close();
+  if (!o_.quiet) print_counters();
+  return 0;
+}
+
+int ControllerNode::run_realtime() {
+  if (o_.mlock && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+    std::fprintf(stderr, "softjoint_controller_node: mlockall: %s (continuing)\n", std::strerror(errno));
+  }
+  if (o_.fifo_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = o_.fifo_priority;
+    if (::sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+      std::fprintf(stderr, "softjoint_controller_node: SCHED_FIFO %d: %s (continuing)\n", o_.fifo_priority,
+                   std::strerror(errno));
+    }
+  }
+  constexpr int64_t kPeriod_ns = 1000000;
+  nodes::LatencyHistogram hist;
+  hal::MonotonicClock clock;
+  const int64_t start_ns = clock.now_ns();
+  const int64_t end_ns = o_.duration_s > 0 ? start_ns + static_cast<int64_t>(o_.duration_s * 1e9) : INT64_MAX;
+  int64_t deadline = start_ns;
+  proto::CanFrame f;
+  while (!g_stop) {
+    deadline += kPeriod_ns;
+    if (deadline > end_ns) break;
+    hal::sleep_until_ns(deadline);
+    const int64_t wake = clock.now_ns();
+    hist.add(wake - deadline);
+    const uint64_t now_us = static_cast<uint64_t>((wake - start_ns) / 1000);
+    while (plant_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) node_->on_plant_frame(f);
+    while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) handle_system(f, now_us);
+    const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
+    send_outputs(out);
+    const int64_t done = clock.now_ns();
+    const bool overrun = done > deadline + kPeriod_ns;
+    if (overrun) {
+      hist.add_missed();
+      // Skip the cycles already lost instead of running them back to back.
+      while (deadline + kPeriod_ns < done) deadline += kPeriod_ns;
+    }
+    node_->report_loop_timing(static_cast<float>(done - wake) * 1e-9f, overrun);
+  }
+  hist.print(stdout);
+  std::fflush(stdout);
+  if (!o_.quiet) print_counters();
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, &o)) return usage();
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  if (o.controller_file.empty()) {
+    o.controller_file = closed_loop::controller_params_path("controller_tuned.ini");
+    if (!file_exists(o.controller_file)) o.controller_file = closed_loop::controller_params_path("controller_identified.ini");
+  }
+  joint::ControllerConfig config;
+  std::string error;
+  if (!closed_loop::load_controller_config(o.controller_file, o.sets, &config, &error)) {
+    std::fprintf(stderr, "softjoint_controller_node: %s\n", error.c_str());
+    return 2;
+  }
+  joint::JointNodeSettings settings;
+  settings.node_id = static_cast<uint8_t>(o.node);
+  settings.telemetry_rate_hz = static_cast<uint32_t>(o.telemetry_hz < 0 ? 0 : o.telemetry_hz);
+  if (joint::validate(settings) != joint::JointNodeSettingsStatus::kOk) {
+    std::fprintf(stderr, "softjoint_controller_node: %s\n", joint::to_string(joint::validate(settings)));
+    return 2;
+  }
+  // The controller holds the MPC's fixed-size matrices: keep it off the stack.
+  auto controller = std::make_unique<joint::JointController>();
+  auto node = std::make_unique<joint::JointNode>(controller.get());
+  const joint::ConfigError ce = node->boot(config, settings);
+  if (ce != joint::ConfigError::kOk) {
+    // The joint still comes up (in fault, kFaultInvalidParameters), as a board would.
+    std::fprintf(stderr, "softjoint_controller_node: configuration refused: %s\n", joint::to_string(ce));
+  }
+  hal::SocketCanBus system, plant;
+  hal::CanStatus s = system.open(o.system_if.c_str());
+  if (s == hal::CanStatus::kOk) s = plant.open(o.plant_if.c_str());
+  if (s != hal::CanStatus::kOk) {
+    std::fprintf(stderr, "softjoint_controller_node: cannot open %s/%s: %s\n", o.system_if.c_str(),
+                 o.plant_if.c_str(), hal::to_string(s));
+    return 1;
+  }
+  if (!o.quiet) {
+    std::fprintf(stderr, "[controller] node %d on %s/%s, %s, config %s\n", o.node, o.system_if.c_str(),
+                 o.plant_if.c_str(), o.realtime ? "real time" : "lockstep", o.controller_file.c_str());
+  }
+  ControllerNode runner(o, node.get(), &system, &plant);
+  return o.realtime ? runner.run_realtime() : runner.run_lockstep();
+}
