@@ -74,7 +74,8 @@ bool run_lockstep(const Scenario& scenario, const sim::PlantParams& plant_params
       seen = delay_line.front();
       delay_line.pop_front();
     }
-    const joint::TickOutputs out = endpoint->tick(make_tick_inputs(seen, now_us));
+    const joint::TickInputs inputs = make_tick_inputs(seen, now_us);
+    const joint::TickOutputs out = endpoint->tick(inputs);
     valve[0] = out.valve_command[0];
     valve[1] = out.valve_command[1];
 
@@ -87,6 +88,9 @@ bool run_lockstep(const Scenario& scenario, const sim::PlantParams& plant_params
     r.theta_rad = truth.theta_rad;
     r.thetadot_rad_per_s = truth.thetadot_rad_per_s;
     r.theta_estimate_rad = static_cast<double>(st.theta_rad);
+    r.thetadot_estimate_rad_per_s = static_cast<double>(st.thetadot_rad_per_s);
+    r.gyro_bias_estimate_rad_per_s = static_cast<double>(st.gyro_bias_rad_per_s);
+    r.gyro_measured_rad_per_s = static_cast<double>(inputs.imu.gyro_z_rad_per_s);
     for (int i = 0; i < 2; ++i) {
       r.pressure_kPa[i] = truth.pressure_Pa[static_cast<std::size_t>(i)] * 1e-3;
       r.desired_pressure_kPa[i] = static_cast<double>(out.desired_pressure_kPa[i]);
@@ -106,7 +110,7 @@ bool run_lockstep(const Scenario& scenario, const sim::PlantParams& plant_params
 const std::vector<std::string>& log_columns() {
   static const std::vector<std::string> columns = {
       "t_s",        "theta_goal_deg", "stiffness_pressure_kPa", "theta_deg", "thetadot_deg_s", "theta_est_deg",
-      "p0_kPa",     "p1_kPa",         "pd0_kPa",                "pd1_kPa",   "u0",             "u1",
+      "thetadot_est_deg_s", "gyro_bias_est_deg_s", "gyro_deg_s", "p0_kPa",     "p1_kPa",         "pd0_kPa",                "pd1_kPa",   "u0",             "u1",
       "tau_ext_Nm", "state",          "mode",                   "faults",    "mpc_iterations", "mpc_ran"};
   return columns;
 }
@@ -124,9 +128,10 @@ bool write_log_csv(const RunLog& log, const std::string& path, int decimation, s
   constexpr double kDeg = 180.0 / 3.14159265358979323846;
   for (std::size_t i = 0; i < log.rows.size(); i += static_cast<std::size_t>(decimation)) {
     const LogRow& r = log.rows[i];
-    std::fprintf(f, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.5g,%.5g,%.6g,%d,%d,%d,%d,%d\n", r.t_s,
+    std::fprintf(f, "%.3f,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.5g,%.5g,%.6g,%d,%d,%d,%d,%d\n", r.t_s,
                  r.theta_goal_rad * kDeg, r.stiffness_pressure_kPa, r.theta_rad * kDeg, r.thetadot_rad_per_s * kDeg,
-                 r.theta_estimate_rad * kDeg, r.pressure_kPa[0], r.pressure_kPa[1], r.desired_pressure_kPa[0],
+                 r.theta_estimate_rad * kDeg, r.thetadot_estimate_rad_per_s * kDeg,
+                 r.gyro_bias_estimate_rad_per_s * kDeg, r.gyro_measured_rad_per_s * kDeg, r.pressure_kPa[0], r.pressure_kPa[1], r.desired_pressure_kPa[0],
                  r.desired_pressure_kPa[1], r.valve_command[0], r.valve_command[1], r.external_torque_Nm, r.state,
                  r.mode, r.faults, r.mpc_iterations, r.mpc_ran);
   }
@@ -142,10 +147,12 @@ bool logs_identical(const RunLog& a, const RunLog& b) {
     const LogRow& y = b.rows[i];
     // Field by field (no memcmp over padding): doubles compared by their bits, so NaN == NaN here.
     const double dx[] = {x.t_s, x.theta_goal_rad, x.stiffness_pressure_kPa, x.theta_rad, x.thetadot_rad_per_s,
-                         x.theta_estimate_rad, x.pressure_kPa[0], x.pressure_kPa[1], x.desired_pressure_kPa[0],
+                         x.theta_estimate_rad, x.thetadot_estimate_rad_per_s,
+                         x.gyro_bias_estimate_rad_per_s, x.gyro_measured_rad_per_s, x.pressure_kPa[0], x.pressure_kPa[1], x.desired_pressure_kPa[0],
                          x.desired_pressure_kPa[1], x.valve_command[0], x.valve_command[1], x.external_torque_Nm};
     const double dy[] = {y.t_s, y.theta_goal_rad, y.stiffness_pressure_kPa, y.theta_rad, y.thetadot_rad_per_s,
-                         y.theta_estimate_rad, y.pressure_kPa[0], y.pressure_kPa[1], y.desired_pressure_kPa[0],
+                         y.theta_estimate_rad, y.thetadot_estimate_rad_per_s,
+                         y.gyro_bias_estimate_rad_per_s, y.gyro_measured_rad_per_s, y.pressure_kPa[0], y.pressure_kPa[1], y.desired_pressure_kPa[0],
                          y.desired_pressure_kPa[1], y.valve_command[0], y.valve_command[1], y.external_torque_Nm};
     if (std::memcmp(dx, dy, sizeof dx) != 0) return false;
     if (x.state != y.state || x.mode != y.mode || x.faults != y.faults || x.mpc_iterations != y.mpc_iterations ||

@@ -64,6 +64,9 @@ struct LogRow {
   double theta_rad = 0.0;                 // plant truth
   double thetadot_rad_per_s = 0.0;        // plant truth
   double theta_estimate_rad = 0.0;        // the controller's Kalman filter
+  double thetadot_estimate_rad_per_s = 0.0;
+  double gyro_bias_estimate_rad_per_s = 0.0;
+  double gyro_measured_rad_per_s = 0.0;   // what the controller was handed this tick
   double pressure_kPa[2] = {0.0, 0.0};    // plant truth, gauge
   double desired_pressure_kPa[2] = {0.0, 0.0};
   double valve_command[2] = {0.0, 0.0};

@@ -1,0 +1,130 @@
+#include "controller_config_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include "softjoint/joint/joint_controller.hpp"
+
+namespace softjoint::closed_loop {
+namespace {
+
+const char* kModel =
+    "inertia_kg_m2 = 0.2\n"
+    "damping_Nm_s_per_rad = 2.0\n"
+    "stiffness_Nm_per_rad = 30.0\n"
+    "alpha1_rad = 0.05\n"
+    "alpha2_rad_per_kPa = 0.009\n"
+    "alpha3_rad_per_kPa = -0.0085\n"
+    "pressure_pole_per_s = 13.0\n"
+    "pressure_gain_per_s = 13.5\n";
+
+TEST(ControllerConfigFile, LoadsTheModelAndKeepsDefaultsElsewhere) {
+  joint::ControllerConfig c;
+  std::string error;
+  ASSERT_TRUE(load_controller_config_text(kModel, "model", {}, &c, &error)) << error;
+  EXPECT_DOUBLE_EQ(c.joint.inertia_kg_m2, 0.2);
+  EXPECT_DOUBLE_EQ(c.joint.alpha3_rad_per_kPa, -0.0085);
+  EXPECT_DOUBLE_EQ(c.joint.pressure_gain_per_s, 13.5);
+  const joint::ControllerConfig defaults;
+  EXPECT_EQ(c.mpc_weights.angle_per_rad2, defaults.mpc_weights.angle_per_rad2);
+  EXPECT_EQ(c.pid.kp_per_kPa, defaults.pid.kp_per_kPa);
+}
+
+TEST(ControllerConfigFile, ExtraKeysAndOverridesOfEveryType) {
+  const std::string text = std::string(kModel) +
+                           "mpc_weight.angle_per_rad2 = 1e4\n"
+                           "pid.kp_per_kPa = 0.05\n"
+                           "mpc_period_ticks = 4\n"
+                           "mpc.warm_start = false\n"
+                           "mpc_model = paper\n"
+                           "filter_model = constant_velocity\n"
+                           "discretization = zoh\n";
+  joint::ControllerConfig c;
+  std::string error;
+  ASSERT_TRUE(load_controller_config_text(text, "t", {"pid.ki_per_kPa_s=0.7", "mpc_model = equilibrium_plane"}, &c,
+                                          &error))
+      << error;
+  EXPECT_EQ(c.mpc_weights.angle_per_rad2, 1e4);
+  EXPECT_EQ(c.pid.kp_per_kPa, 0.05f);
+  EXPECT_EQ(c.pid.ki_per_kPa_s, 0.7f);
+  EXPECT_EQ(c.mpc_period_ticks, 4);
+  EXPECT_FALSE(c.mpc_settings.warm_start);
+  EXPECT_EQ(c.mpc_model, model::ModelStructure::kEquilibriumPlane);  // the override wins
+  EXPECT_EQ(c.filter_model, joint::FilterModel::kConstantVelocity);
+  EXPECT_EQ(c.discretization, model::Discretization::kZeroOrderHold);
+}
+
+TEST(ControllerConfigFile, ErrorsNameTheLineOrTheOverride) {
+  joint::ControllerConfig c;
+  c.joint.inertia_kg_m2 = 123.0;
+  std::string error;
+  EXPECT_FALSE(load_controller_config_text(std::string(kModel) + "bogus_key = 1\n", "f.ini", {}, &c, &error));
+  EXPECT_EQ(error, "f.ini line 9: unknown key 'bogus_key'");
+  EXPECT_FALSE(load_controller_config_text(std::string(kModel) + "mpc_period_ticks = 2.5\n", "f.ini", {}, &c, &error));
+  EXPECT_NE(error.find("line 9"), std::string::npos);
+  EXPECT_NE(error.find("integer"), std::string::npos);
+  EXPECT_FALSE(load_controller_config_text(std::string(kModel) + "mpc_model = fancy\n", "f.ini", {}, &c, &error));
+  EXPECT_NE(error.find("equilibrium_plane|paper"), std::string::npos);
+  EXPECT_FALSE(load_controller_config_text(std::string(kModel) + "pid.kp_per_kPa = abc\n", "f.ini", {}, &c, &error));
+  EXPECT_NE(error.find("line 9"), std::string::npos);
+  EXPECT_FALSE(load_controller_config_text(kModel, "f.ini", {"pid.kp_per_kPa=nan"}, &c, &error));
+  EXPECT_EQ(error.find("override 'pid.kp_per_kPa=nan'"), 0u);
+  EXPECT_FALSE(load_controller_config_text(kModel, "f.ini", {"nokey"}, &c, &error));
+  EXPECT_EQ(error.find("override 'nokey'"), 0u);
+  // A syntax error from the reader carries its line too.
+  EXPECT_FALSE(load_controller_config_text("inertia_kg_m2 0.2\n", "f.ini", {}, &c, &error));
+  EXPECT_EQ(error.find("f.ini line 1"), 0u);
+  // The model is never defaulted: a missing joint key is refused by name.
+  EXPECT_FALSE(load_controller_config_text("inertia_kg_m2 = 0.2\n", "f.ini", {}, &c, &error));
+  EXPECT_EQ(error, "f.ini: missing required key 'damping_Nm_s_per_rad'");
+  EXPECT_EQ(c.joint.inertia_kg_m2, 123.0);  // untouched on failure
+  EXPECT_FALSE(load_controller_config("/nonexistent/x.ini", {}, &c, &error));
+  EXPECT_NE(error.find("cannot open"), std::string::npos);
+}
+
+TEST(ControllerConfigFile, FormatLoadsBackToTheSameConfiguration) {
+  joint::ControllerConfig a;
+  std::string error;
+  ASSERT_TRUE(load_controller_config_text(kModel, "m", {"mpc_weight.pressure_per_kPa2=0.0123", "filter.max_step_s=0.004",
+                                                        "mpc_model=paper", "stiffness.explicit_slope=true"},
+                                          &a, &error))
+      << error;
+  const std::string text = format_controller_config(a);
+  joint::ControllerConfig b;
+  ASSERT_TRUE(load_controller_config_text(text, "formatted", {}, &b, &error)) << error;
+  EXPECT_EQ(format_controller_config(b), text);
+  for (const ConfigKey& k : controller_config_keys()) {
+    std::string va, vb;
+    ASSERT_TRUE(get_controller_config_value(a, k.key, &va));
+    ASSERT_TRUE(get_controller_config_value(b, k.key, &vb));
+    EXPECT_EQ(va, vb) << k.key;
+  }
+  std::string v;
+  EXPECT_FALSE(get_controller_config_value(a, "nope", &v));
+  EXPECT_TRUE(b.explicit_stiffness_slope);
+  EXPECT_EQ(b.mpc_weights.pressure_per_kPa2, 0.0123);
+}
+
+TEST(ControllerConfigFile, KeyTableHasTheEightRequiredModelKeys) {
+  int required = 0;
+  for (const ConfigKey& k : controller_config_keys()) required += k.required ? 1 : 0;
+  EXPECT_EQ(required, 8);
+  joint::ControllerConfig c;
+  std::string error;
+  EXPECT_FALSE(set_controller_config_value(&c, "mpc.warm_start", "maybe", &error));
+  EXPECT_TRUE(set_controller_config_value(&c, "mpc.warm_start", "0", &error));
+  EXPECT_FALSE(c.mpc_settings.warm_start);
+}
+
+TEST(ControllerConfigFile, ShippedFilesLoadAndConfigureTheController) {
+  for (const char* name : {"controller_identified.ini", "controller_tuned.ini"}) {
+    joint::ControllerConfig c;
+    std::string error;
+    ASSERT_TRUE(load_controller_config(controller_params_path(name), {}, &c, &error)) << error;
+    EXPECT_GT(c.joint.inertia_kg_m2, 0.0);
+    joint::JointController controller;
+    EXPECT_EQ(controller.configure(c), joint::ConfigError::kOk) << name;
+  }
+}
+
+}  // namespace
+}  // namespace softjoint::closed_loop
