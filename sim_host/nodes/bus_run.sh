@@ -13,6 +13,11 @@ while [ "$#" -gt 0 ]; do
   esac
 done
 mkdir -p "$out"
+# Both nodes on one CPU: each tick is two wake-ups, and under an emulated VM a wake-up on another vCPU (an IPI)
+# costs more than the tick's computation (measured: 5.7 ms/tick on two vCPUs, 1.6 ms pinned). SOFTJOINT_BUS_PIN=0
+# turns it off.
+pin=()
+if [ "${SOFTJOINT_BUS_PIN:-1}" = 1 ] && command -v taskset >/dev/null; then pin=(taskset -c 0); fi
 status=0
 for variant in "$@"; do
   mode=mpc4; sets=()
@@ -23,7 +28,7 @@ for variant in "$@"; do
     *) echo "bus_run.sh: unknown variant $variant" >&2; exit 2 ;;
   esac
   trace="$out/${scenario}_${variant}.trace"
-  "$bin/softjoint_controller_node" --lockstep --trace "$trace" --idle-exit 3 ${SOFTJOINT_BUS_SPIN:+--spin} "${sets[@]}" \
+  "${pin[@]}" "$bin/softjoint_controller_node" --lockstep --trace "$trace" --idle-exit 3 ${SOFTJOINT_BUS_SPIN:+--spin} "${sets[@]}" \
     >"$out/controller_${variant}.log" 2>&1 &
   ctl=$!
   # The controller's sockets must be bound before the first frame: it says so once they are.
@@ -32,7 +37,7 @@ for variant in "$@"; do
     kill -0 "$ctl" 2>/dev/null || { cat "$out/controller_${variant}.log" >&2; exit 1; }
     sleep 0.05
   done
-  if ! "$bin/softjoint_plant_node" --lockstep --scenario "$scenario" --mode "$mode" --variant "$variant" \
+  if ! "${pin[@]}" "$bin/softjoint_plant_node" --lockstep --scenario "$scenario" --mode "$mode" --variant "$variant" \
       --out "$out" "${extra[@]}" --controller-trace "$trace" --exact-log "$out/${scenario}_${variant}.exact" \
       --timeout 20 ${SOFTJOINT_BUS_SPIN:+--spin}; then
     status=1

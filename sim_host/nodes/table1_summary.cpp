@@ -39,13 +39,4 @@ experiments::JsonObject table1_variant_summary(const closed_loop::RunLog& log, d
   return o;
 }
 
-experiments::JsonObject table1_paper_values() {
-  experiments::JsonObject paper;
-  paper.object("mpc4", experiments::JsonObject().number("rise_s", 0.556).number("settling_s", 1.357).number(
-                           "overshoot_pct", 2.561));
-  paper.object("mpc2", experiments::JsonObject().number("rise_s", 1.319).number("settling_s", 2.985).number(
-                           "overshoot_pct", 24.408));
-  return paper;
-}
-
 }  // namespace softjoint::nodes

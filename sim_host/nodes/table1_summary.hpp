@@ -11,7 +11,5 @@ namespace softjoint::nodes {
 
 experiments::JsonObject table1_variant_summary(const closed_loop::RunLog& log, double first_step_s);
 
-// The paper's Table I values, as run_table1 writes them under "paper".
-experiments::JsonObject table1_paper_values();
 
 }  // namespace softjoint::nodes

@@ -16,3 +16,4 @@ add_test(NAME integration.socketcan
          COMMAND ${SOFTJOINT_VCAN_RUNNER} vcan --timeout 240 --
                  ${CMAKE_CURRENT_SOURCE_DIR}/socketcan_checks.sh $<TARGET_FILE:socketcan_bus_integration_test>)
 set_tests_properties(integration.socketcan PROPERTIES LABELS integration TIMEOUT 300)
+add_subdirectory(nodes)
