@@ -302,17 +302,25 @@ bool run_disturbance(const RunContext& ctx, JsonObject* summary, std::string* er
   RunLog log;
   if (!run_scenario(ctx, ctx.controller, sc, &log, error)) return false;
   if (!write_csv(ctx, log, "disturbance.csv", error)) return false;
+  // Deviations are measured from where the joint held before each disturbance (the mean over the second
+  // before it), so that the controller's steady-state offset from the goal is not counted as deviation.
   const double band = 1.0 * kDeg_rad;
-  const Deviation st = deviation_after(log, step_at_s, step_off_s, 0.0, band);
-  const auto offset = mean_theta(log, step_off_s - 1.0, step_off_s);
-  const Deviation im = deviation_after(log, impulse_at_s, end_s, 0.0, band);
+  const double before_step = mean_theta(log, step_at_s - 1.0, step_at_s).value_or(0.0);
+  const double before_impulse = mean_theta(log, impulse_at_s - 1.0, impulse_at_s).value_or(0.0);
+  const Deviation st = deviation_after(log, step_at_s, step_off_s, before_step, band);
+  const auto held = mean_theta(log, step_off_s - 1.0, step_off_s);
+  const std::optional<double> offset = held ? std::optional<double>(*held - before_step) : std::nullopt;
+  const Deviation im = deviation_after(log, impulse_at_s, end_s, before_impulse, band);
   JsonObject s, i;
   s.number("torque_Nm", step_Nm).number("peak_deviation_deg", st.peak_rad * kRadToDeg);
   s.number("recovery_s", st.recovery_s).number("steady_offset_deg", deg(offset));
   i.number("torque_Nm", impulse_Nm).number("duration_s", impulse_s).number("impulse_Nms", impulse_Nm * impulse_s);
   i.number("peak_deviation_deg", im.peak_rad * kRadToDeg).number("recovery_s", im.recovery_s);
   summary->object("step", s).object("impulse", i);
-  summary->text("recovery_definition", "time from the disturbance to the last sample more than 1 deg from the goal");
+  summary->text("recovery_definition", "time from the disturbance to the last sample more than 1 deg from the mean "
+                                       "angle of the second before it");
+  summary->number("angle_before_step_deg", before_step * kRadToDeg);
+  summary->number("angle_before_impulse_deg", before_impulse * kRadToDeg);
   summary->integer("faults", faults_seen(log));
   std::printf("disturbance: %.1f N m step -> peak %.2f deg, offset %.2f deg; %.2f N m s impulse -> peak %.2f deg, "
               "recovery %.3f s\n",
