@@ -46,22 +46,28 @@ struct Table1Row {
 };
 
 void print_table1(const std::vector<Table1Row>& rows) {
+  // Each cell: mean +- SD over the steps where the metric was reached, and how many of the steps that was.
   auto cell = [](const metrics::Statistic& s) {
-    char buf[48];
-    if (!s.mean) return std::string("   n/a          ");
-    std::snprintf(buf, sizeof buf, "%7.3f +- %-6.3f", *s.mean, s.stddev ? *s.stddev : 0.0);
+    char buf[64];
+    const std::size_t n = s.count + s.not_reached;
+    if (!s.mean) {
+      std::snprintf(buf, sizeof buf, "   n/a (0/%zu)", n);
+    } else {
+      std::snprintf(buf, sizeof buf, "%7.3f +- %-6.3f (%zu/%zu)", *s.mean, s.stddev ? *s.stddev : 0.0, s.count, n);
+    }
     return std::string(buf);
   };
-  std::printf("\nTable I (30 deg steps between -60 and 60 deg, 10 s each; mean +- SD over the 8 steps)\n");
-  std::printf("%-18s %-18s %-18s %-18s\n", "controller", "90% rise [s]", "5% settling [s]", "overshoot [%]");
-  std::printf("%-18s %-18s %-18s %-18s\n", "paper 4-state MPC", "  0.556", "  1.357", "  2.561");
-  std::printf("%-18s %-18s %-18s %-18s\n", "paper 2-state MPC", "  1.319", "  2.985", " 24.408");
+  std::printf("\nTable I (30 deg steps between -60 and 60 deg, 10 s each; mean +- SD over the steps where the "
+              "metric was reached, (reached/steps))\n");
+  std::printf("%-22s %-26s %-26s %-26s\n", "controller", "90% rise [s]", "5% settling [s]", "overshoot [%]");
+  std::printf("%-22s %-26s %-26s %-26s\n", "paper 4-state MPC", "  0.556", "  1.357", "  2.561");
+  std::printf("%-22s %-26s %-26s %-26s\n", "paper 2-state MPC", "  1.319", "  2.985", " 24.408");
   for (const Table1Row& r : rows) {
     if (!r.available) {
-      std::printf("%-18s (not available: the controller refused the mode)\n", r.name.c_str());
+      std::printf("%-22s (not available: the controller refused the mode)\n", r.name.c_str());
       continue;
     }
-    std::printf("%-18s %-18s %-18s %-18s\n", ("ours " + r.name).c_str(), cell(r.summary.rise_time_s).c_str(),
+    std::printf("%-22s %-26s %-26s %-26s\n", ("ours " + r.name).c_str(), cell(r.summary.rise_time_s).c_str(),
                 cell(r.summary.settling_time_s).c_str(), cell(r.summary.overshoot_pct).c_str());
   }
   std::printf("\n");
