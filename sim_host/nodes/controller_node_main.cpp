@@ -114,9 +114,13 @@ class ControllerNode {
       }
     }
   }
-  void send_outputs(const joint::TickOutputs& out) {
+  // valve_timeout_ns: lockstep waits for room in a flooded transmit queue (the plant waits for this frame);
+  // real time gives up at once (a late valve command is worse than the next tick's).
+  void send_outputs(const joint::TickOutputs& out, int64_t valve_timeout_ns) {
     proto::CanFrame f;
-    if (node_->valve_command_frame(out, &f)) plant_->send(f, 1000000);
+    if (node_->valve_command_frame(out, &f) && plant_->send(f, valve_timeout_ns) != hal::CanStatus::kOk) {
+      ++tx_failures_;
+    }
     while (node_->pop_tx(&f)) {
       if (system_->send(f, 0) != hal::CanStatus::kOk) ++tx_failures_;
     }
@@ -179,7 +183,7 @@ int ControllerNode::run_lockstep() {
       for (const proto::CanFrame& p : pending) handle_system(p, now_us);
       pending.clear();
       const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
-      send_outputs(out);
+      send_outputs(out, 2000000000);
       trace_.row(nodes::trace_row(now_us, node_->controller().status(), out));
       ticked = true;
       flushed = false;
@@ -224,7 +228,7 @@ int ControllerNode::run_realtime() {
     while (plant_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) node_->on_plant_frame(f);
     while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) handle_system(f, now_us);
     const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
-    send_outputs(out);
+    send_outputs(out, 0);
     const int64_t done = clock.now_ns();
     const bool overrun = done > deadline + kPeriod_ns;
     if (overrun) {

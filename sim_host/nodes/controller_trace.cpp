@@ -12,6 +12,8 @@ TraceRow trace_row(uint64_t now_us, const joint::ControllerStatus& s, const join
   r.theta_goal_rad = s.theta_goal_rad;
   r.stiffness_pressure_kPa = s.stiffness_pressure_kPa;
   r.theta_estimate_rad = s.theta_rad;
+  r.thetadot_estimate_rad_per_s = s.thetadot_rad_per_s;
+  r.gyro_bias_estimate_rad_per_s = s.gyro_bias_rad_per_s;
   r.desired_pressure_kPa[0] = out.desired_pressure_kPa[0];
   r.desired_pressure_kPa[1] = out.desired_pressure_kPa[1];
   r.state = static_cast<int>(s.state);
@@ -36,9 +38,10 @@ bool TraceWriter::open(const std::string& path, std::string* error) {
 
 void TraceWriter::row(const TraceRow& r) {
   if (file_ == nullptr) return;
-  std::fprintf(file_, "T %" PRIu64 " %.9g %.9g %.9g %.9g %.9g %d %d %d %d %d\n", r.now_us,
+  std::fprintf(file_, "T %" PRIu64 " %.9g %.9g %.9g %.9g %.9g %.9g %.9g %d %d %d %d %d\n", r.now_us,
                static_cast<double>(r.theta_goal_rad), static_cast<double>(r.stiffness_pressure_kPa),
-               static_cast<double>(r.theta_estimate_rad), static_cast<double>(r.desired_pressure_kPa[0]),
+               static_cast<double>(r.theta_estimate_rad), static_cast<double>(r.thetadot_estimate_rad_per_s),
+               static_cast<double>(r.gyro_bias_estimate_rad_per_s), static_cast<double>(r.desired_pressure_kPa[0]),
                static_cast<double>(r.desired_pressure_kPa[1]), r.state, r.mode, r.faults, r.mpc_iterations,
                r.mpc_ran);
 }
@@ -72,15 +75,17 @@ bool read_trace(const std::string& path, Trace* trace, std::string* error) {
     ++line_no;
     if (line[0] == 'T') {
       TraceRow r;
-      double g = 0, ps = 0, est = 0, d0 = 0, d1 = 0;
-      if (std::sscanf(line, "T %" SCNu64 " %lf %lf %lf %lf %lf %d %d %d %d %d", &r.now_us, &g, &ps, &est, &d0, &d1,
-                      &r.state, &r.mode, &r.faults, &r.mpc_iterations, &r.mpc_ran) != 11) {
+      double g = 0, ps = 0, est = 0, rate = 0, bias = 0, d0 = 0, d1 = 0;
+      if (std::sscanf(line, "T %" SCNu64 " %lf %lf %lf %lf %lf %lf %lf %d %d %d %d %d", &r.now_us, &g, &ps, &est,
+                      &rate, &bias, &d0, &d1, &r.state, &r.mode, &r.faults, &r.mpc_iterations, &r.mpc_ran) != 13) {
         ok = false;
         break;
       }
       r.theta_goal_rad = static_cast<float>(g);
       r.stiffness_pressure_kPa = static_cast<float>(ps);
       r.theta_estimate_rad = static_cast<float>(est);
+      r.thetadot_estimate_rad_per_s = static_cast<float>(rate);
+      r.gyro_bias_estimate_rad_per_s = static_cast<float>(bias);
       r.desired_pressure_kPa[0] = static_cast<float>(d0);
       r.desired_pressure_kPa[1] = static_cast<float>(d1);
       trace->rows.push_back(r);
@@ -114,6 +119,8 @@ bool merge_trace(const Trace& trace, closed_loop::RunLog* log, std::string* erro
     row.theta_goal_rad = static_cast<double>(r.theta_goal_rad);
     row.stiffness_pressure_kPa = static_cast<double>(r.stiffness_pressure_kPa);
     row.theta_estimate_rad = static_cast<double>(r.theta_estimate_rad);
+    row.thetadot_estimate_rad_per_s = static_cast<double>(r.thetadot_estimate_rad_per_s);
+    row.gyro_bias_estimate_rad_per_s = static_cast<double>(r.gyro_bias_estimate_rad_per_s);
     row.desired_pressure_kPa[0] = static_cast<double>(r.desired_pressure_kPa[0]);
     row.desired_pressure_kPa[1] = static_cast<double>(r.desired_pressure_kPa[1]);
     row.state = r.state;

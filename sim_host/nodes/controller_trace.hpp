@@ -19,6 +19,8 @@ struct TraceRow {
   float theta_goal_rad = 0.0f;
   float stiffness_pressure_kPa = 0.0f;
   float theta_estimate_rad = 0.0f;
+  float thetadot_estimate_rad_per_s = 0.0f;
+  float gyro_bias_estimate_rad_per_s = 0.0f;
   float desired_pressure_kPa[2] = {0.0f, 0.0f};
   int state = 0;
   int mode = 0;

@@ -18,8 +18,10 @@ bool write_exact_log(const closed_loop::RunLog& log, const std::string& path, st
   }
   for (const closed_loop::LogRow& r : log.rows) {
     // theta (truth) is the 4th field: compare_exact_logs reads it back.
-    std::fprintf(f, "%a %a %a %a %a %a %a %a %a %a %a %a %a %d %d %d %d %d\n", r.t_s, r.theta_goal_rad,
-                 r.stiffness_pressure_kPa, r.theta_rad, r.thetadot_rad_per_s, r.theta_estimate_rad, r.pressure_kPa[0],
+    std::fprintf(f, "%a %a %a %a %a %a %a %a %a %a %a %a %a %a %a %a %d %d %d %d %d\n", r.t_s,
+                 r.theta_goal_rad, r.stiffness_pressure_kPa, r.theta_rad, r.thetadot_rad_per_s, r.theta_estimate_rad,
+                 r.thetadot_estimate_rad_per_s, r.gyro_bias_estimate_rad_per_s, r.gyro_measured_rad_per_s,
+                 r.pressure_kPa[0],
                  r.pressure_kPa[1], r.desired_pressure_kPa[0], r.desired_pressure_kPa[1], r.valve_command[0],
                  r.valve_command[1], r.external_torque_Nm, r.state, r.mode, r.faults, r.mpc_iterations, r.mpc_ran);
   }

@@ -63,6 +63,7 @@ struct Options {
   double timeout_s = 10.0;
   bool operator_events = true;
   bool spin = false;
+  bool pace = false;  // lockstep, but never ahead of the wall clock (an external operator's timeouts are wall time)
 };
 
 int usage() {
@@ -70,7 +71,7 @@ int usage() {
                "usage: softjoint_plant_node [--realtime] [--scenario NAME|idle] [--mode mpc4|mpc2|N] [--variant NAME]\n"
                "  [--duration S] [--system IF] [--plant IF] [--node N] [--plant-file F] [--plant-set k=v]...\n"
                "  [--fault 'TYPE CH START_S DUR_S MAG']... [--seed N] [--out DIR] [--controller-trace FILE] [--exact-log FILE]\n"
-               "  [--csv-decimation N] [--progress S] [--timeout S] [--no-operator] [--spin]\n");
+               "  [--csv-decimation N] [--progress S] [--timeout S] [--no-operator] [--spin] [--pace]\n");
   return 2;
 }
 
@@ -87,6 +88,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--lockstep") o->realtime = false;
     else if (a == "--no-operator") o->operator_events = false;
     else if (a == "--spin") o->spin = true;
+    else if (a == "--pace") o->pace = true;
     else if (a == "--scenario" && next(&v)) o->scenario = v;
     else if (a == "--mode" && next(&v)) o->mode = v;
     else if (a == "--variant" && next(&v)) o->variant = v;
@@ -120,8 +122,10 @@ uint8_t mode_number(const std::string& m) {
 // Shows simulated time against wall time on stderr, every `every_s` of simulated time.
 class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
  public:
-  ProgressEndpoint(closed_loop::ControllerEndpoint* inner, double every_s, double total_s, const std::string& label)
-      : inner_(inner), every_us_(static_cast<uint64_t>(every_s * 1e6)), total_s_(total_s), label_(label) {
+  ProgressEndpoint(closed_loop::ControllerEndpoint* inner, double every_s, double total_s, const std::string& label,
+                   bool pace)
+      : inner_(inner), every_us_(static_cast<uint64_t>(every_s * 1e6)), total_s_(total_s), label_(label),
+        pace_(pace) {
     start_ns_ = clock_.now_ns();
   }
   joint::CommandStatus command(const closed_loop::OperatorEvent& e, uint64_t now_us) override {
@@ -129,6 +133,7 @@ class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
   }
   void operator_alive(uint64_t now_us) override { inner_->operator_alive(now_us); }
   joint::TickOutputs tick(const joint::TickInputs& in) override {
+    if (pace_) hal::sleep_until_ns(start_ns_ + static_cast<int64_t>(in.now_us) * 1000);
     const joint::TickOutputs out = inner_->tick(in);
     if (every_us_ > 0 && in.now_us % every_us_ == 0) {
       const double wall_s = static_cast<double>(clock_.now_ns() - start_ns_) * 1e-9;
@@ -147,6 +152,7 @@ class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
   uint64_t every_us_;
   double total_s_;
   std::string label_;
+  bool pace_;
   hal::MonotonicClock clock_;
   int64_t start_ns_ = 0;
 };
@@ -264,6 +270,10 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (o.duration_s > 0) sc.duration_s = o.duration_s;
+  if (!o.operator_events) {  // the operator is someone else (cansend, ./softjoint ctl)
+    sc.operator_events.clear();
+    sc.heartbeat_period_ticks = 0;
+  }
   sc.seed = o.seed;
   for (const std::string& s : o.plant_sets) sc.plant_overrides.push_back(s);
   std::string error;
@@ -312,7 +322,7 @@ int main(int argc, char** argv) {
   } else {
     nodes::BusControllerEndpoint bus(&system, &plant_bus, node, static_cast<int64_t>(o.timeout_s * 1e9));
     bus.set_spin(o.spin);
-    ProgressEndpoint progress(&bus, o.progress_s, sc.duration_s, o.variant);
+    ProgressEndpoint progress(&bus, o.progress_s, sc.duration_s, o.variant, o.pace);
     if (!closed_loop::run_lockstep(sc, params, &progress, &log, &error)) {
       std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
       return 1;

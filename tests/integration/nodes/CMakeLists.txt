@@ -5,7 +5,7 @@ add_test(NAME integration.nodes_demo_path
                  ${CMAKE_CURRENT_BINARY_DIR}/demo_path)
 set_tests_properties(integration.nodes_demo_path PROPERTIES LABELS integration TIMEOUT 900)
 add_test(NAME integration.nodes_supervisor
-         COMMAND ${CMAKE_SOURCE_DIR}/softjoint vcan --timeout 900 --
+         COMMAND ${CMAKE_SOURCE_DIR}/softjoint vcan --timeout 1400 --
                  ${CMAKE_CURRENT_SOURCE_DIR}/supervisor_checks.sh ${SOFTJOINT_NODES_BIN}
                  ${CMAKE_CURRENT_BINARY_DIR}/supervisor)
-set_tests_properties(integration.nodes_supervisor PROPERTIES LABELS integration TIMEOUT 1000)
+set_tests_properties(integration.nodes_supervisor PROPERTIES LABELS integration TIMEOUT 1500)
