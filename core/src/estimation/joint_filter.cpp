@@ -248,6 +248,13 @@ JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state,
   flags = static_cast<std::uint16_t>(flags | accel_update(g, state.rejected, params, input.imu, drive, dt_s));
   // Belt and braces: Joseph updates keep P definite, but a corrupted state handed in must not propagate.
   if (commit(state, params, g)) flags = static_cast<std::uint16_t>(flags | kCovarianceRepaired);
+  const bool refused = (flags & (kGyroGated | kAccelGated | kAccelNormOutOfRange)) != 0;
+  state.consecutive_refusals = refused ? state.consecutive_refusals + 1 : 0;
+  if (params.gate_lockout_steps > 0 && state.consecutive_refusals >= params.gate_lockout_steps) {
+    state.P = initial_covariance(params);
+    state.consecutive_refusals = 0;
+    ++state.rejected.gate_lockout_recoveries;
+  }
   return output_of(state, flags);
 }
 

@@ -75,6 +75,7 @@ struct RejectionCounters {
   std::uint32_t accel_gated = 0;  // accelerometer-angle innovation beyond the chi-square gate
   std::uint32_t covariance_repairs =
       0;  // the covariance lost definiteness and was reset to its initial value
+  std::uint32_t gate_lockout_recoveries = 0;  // the covariance was reopened after a run of gated samples
 };
 
 // What happened in one step(); bits of StepOutput::flags.

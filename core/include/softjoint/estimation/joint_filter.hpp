@@ -50,6 +50,10 @@ struct JointFilterParams {
   Scalar unmodelled_accel_rad_per_s2 = Scalar(1);
   // Relative error of the model's terms, dimensionless: of |a_theta theta + drive| + |a_thetadot thetadot|.
   Scalar unmodelled_accel_fraction = Scalar(0.1);
+  // Gate lock-out recovery: after this many steps in a row in which the gate refused the gyro or the
+  // accelerometer, the covariance is reopened to its initial value (the estimate is kept), so that an estimate
+  // which drifted outside its own confidence can be pulled back. 0 disables it.
+  std::uint32_t gate_lockout_steps = 200;
   // IMU distance from the joint axis (PLANT.md: 0.3 m).
   Scalar lever_arm_m = Scalar(0.3);
   // The model's thetaddot row: d thetaddot / d theta (1/s^2) and d thetaddot / d thetadot (1/s).
@@ -69,6 +73,7 @@ struct JointFilterState {
   Eigen::Matrix<Scalar, kJointStates, 1> x;             // [theta, thetadot, bias]
   Eigen::Matrix<Scalar, kJointStates, kJointStates> P;  // covariance, symmetric positive definite
   RejectionCounters rejected;
+  std::uint32_t consecutive_refusals = 0;  // IMU steps in a row whose gyro or accelerometer was gated out
 };
 
 template <typename Scalar>
