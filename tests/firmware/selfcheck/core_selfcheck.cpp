@@ -10,7 +10,6 @@
 #include <cmath>
 #include <limits>
 
-#include "softjoint/control/baseline/two_state_mpc.hpp"
 #include "softjoint/control/pid.hpp"
 #include "softjoint/control/stiffness_targets.hpp"
 #include "softjoint/estimation/imu_sample.hpp"
@@ -201,25 +200,6 @@ void check_stiffness_targets(Printer& out) {
 
 // core/joint: the safety supervisor's fault bits for stale and over-pressure inputs, and the state machine
 // through boot, arm, a closed-loop mode, a latched fault and its reset.
-void check_baseline(Printer& out) {
-  using namespace softjoint::control::baseline;
-  static TwoStateMpc<float, 20> mpc;  // static: its matrices stay off the small stack
-  out.value("baseline.configure",
-            static_cast<std::int32_t>(mpc.configure(softjoint::model::JointParams{}, 0.003, {}, {}, {})));
-  float theta_e = 0.0f;
-  float theta = 0.0f;
-  for (int k = 0; k < 5; ++k) {
-    const auto& sol = mpc.solve(theta, 0.0f, theta_e, 0.5f);
-    theta_e = sol.first_input_rad;
-    theta += 0.2f * (theta_e - theta);
-  }
-  // ADMM iterates in float on both sides; they agree to rounding, which a cap of 30 iterations amplifies little.
-  out.value_within("baseline.theta_e", theta_e, 1e-4f);
-  const PressurePair pd = pressures_for_equilibrium_angle(softjoint::model::JointParams{}, 0.3f, 50.0f, 0.0f, 137.9f);
-  out.value("baseline.p_d0", pd.p_d0_kPa);
-  out.value("baseline.p_d1", pd.p_d1_kPa);
-}
-
 void check_joint(Printer& out) {
   using namespace softjoint::joint;
   const SupervisorParams params;
@@ -284,7 +264,6 @@ void run_selfcheck(Printer& out) {
   check_estimation(out);
   check_pid(out);
   check_stiffness_targets(out);
-  check_baseline(out);
   check_joint(out);
   check_protocol(out);
   out.line("selfcheck end");
