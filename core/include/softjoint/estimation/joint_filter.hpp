@@ -52,8 +52,10 @@ struct JointFilterParams {
   Scalar unmodelled_accel_fraction = Scalar(0.1);
   // Gate lock-out recovery: after this many steps in a row in which the gate refused the gyro or the
   // accelerometer, the covariance is reopened to its initial value (the estimate is kept), so that an estimate
-  // which drifted outside its own confidence can be pulled back. 0 disables it.
-  std::uint32_t gate_lockout_steps = 200;
+  // which drifted outside its own confidence can be pulled back. 0 (the default) disables it: on the reference
+  // plant a 200-step recovery made fig7/fig8 worse (8.8 and 15.6 deg against 5.5 and 5.4 deg), because it also
+  // reopens during long fast motions and accepts the corrupted accelerometer.
+  std::uint32_t gate_lockout_steps = 0;
   // IMU distance from the joint axis (PLANT.md: 0.3 m).
   Scalar lever_arm_m = Scalar(0.3);
   // The model's thetaddot row: d thetaddot / d theta (1/s^2) and d thetaddot / d thetadot (1/s).
