@@ -1,6 +1,8 @@
 # Bare-metal images. Boards live in firmware/boards/<board>/; board-independent support in firmware/common/.
 include(SoftjointFirmware)
 add_subdirectory(common)
+# The board-independent application (JointApp, BoardPort) every board's image runs.
+add_subdirectory(app)
 file(GLOB SOFTJOINT_BOARD_DIRS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/boards/*/CMakeLists.txt)
 foreach(board_cmake ${SOFTJOINT_BOARD_DIRS})
   get_filename_component(board_dir ${board_cmake} DIRECTORY)

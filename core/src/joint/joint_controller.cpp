@@ -183,7 +183,7 @@ CommandStatus JointController::reset_faults(uint64_t now_us) {
   mpc_trouble_ = false;
   const CommandStatus s = state_machine_.reset_faults(
       static_cast<uint16_t>(still_active_faults() & ~(kFaultCommandTimeout | kFaultMpcTrouble)));
-  if (s == CommandStatus::kAccepted) mpc_.reset_warm_start();
+  if (s == CommandStatus::kAccepted) reset_mpc_pending_ = true;
   return s;
 }
 
@@ -237,7 +237,7 @@ void JointController::update_filter(const TickInputs& in) {
 
 void JointController::enter_safe_state() {
   for (auto& pid : pid_) pid.reset();
-  mpc_.reset_warm_start();
+  reset_mpc_pending_ = true;
   running_ = false;
 }
 
@@ -252,55 +252,104 @@ void JointController::on_mode_entry() {
     desired_[i] = p < lo ? lo : (p > hi ? hi : p);
     pid_[i].reset();
   }
-  mpc_.reset_warm_start();
-  baseline_.reset_warm_start();
+  reset_mpc_pending_ = true;
+  reset_baseline_pending_ = true;
+  ++mpc_epoch_;  // a solve still running for the previous mode is dropped when it arrives
   baseline_input_rad_ = status_.theta_rad;  // the angle the joint holds now
   ticks_since_mpc_ = static_cast<uint32_t>(config_.mpc_period_ticks);  // solve in the first tick
 }
 
-void JointController::run_mpc() {
+MpcRequest JointController::make_mpc_request() {
+  MpcRequest r;
+  r.sequence = ++mpc_sequence_;
+  r.epoch = mpc_epoch_;
+  r.mode = running_mode_;
+  r.reset_mpc_warm_start = reset_mpc_pending_;
+  r.reset_baseline_warm_start = reset_baseline_pending_;
+  reset_mpc_pending_ = reset_baseline_pending_ = false;
+  r.theta_rad = status_.theta_rad;
+  r.thetadot_rad_per_s = status_.thetadot_rad_per_s;
+  r.pressure_kPa[0] = status_.pressure_kPa[0];
+  r.pressure_kPa[1] = status_.pressure_kPa[1];
+  r.previous_desired_kPa[0] = desired_[0];
+  r.previous_desired_kPa[1] = desired_[1];
+  r.theta_goal_rad = theta_goal_rad_;
+  r.stiffness_pressure_kPa = stiffness_pressure_kPa_;
+  r.baseline_input_rad = baseline_input_rad_;
+  return r;
+}
+
+MpcResult JointController::solve_mpc_step(const MpcRequest& request) {
+  if (request.reset_mpc_warm_start) mpc_.reset_warm_start();
+  if (request.reset_baseline_warm_start) baseline_.reset_warm_start();
+  return request.mode == ControlMode::kBaselineMpc ? solve_baseline(request) : solve_position_stiffness(request);
+}
+
+MpcResult JointController::solve_position_stiffness(const MpcRequest& q) {
   control::PressureTargets<float> targets;
-  targets.p_t0_kPa = stiffness_pressure_kPa_;
-  targets.p_t1_kPa = stiffness_pressure_kPa_;
+  targets.p_t0_kPa = q.stiffness_pressure_kPa;
+  targets.p_t1_kPa = q.stiffness_pressure_kPa;
   // The setpoint was checked when it was accepted, so this cannot refuse; the default keeps P_S if it did.
-  control::compute_pressure_targets(stiffness_, theta_goal_rad_, stiffness_pressure_kPa_, &targets);
+  control::compute_pressure_targets(stiffness_, q.theta_goal_rad, q.stiffness_pressure_kPa, &targets);
   model::StateVector<float> x0;
-  x0(model::kThetaDot) = status_.thetadot_rad_per_s;
-  x0(model::kTheta) = status_.theta_rad - mpc_theta_offset_rad_;
-  x0(model::kP0) = status_.pressure_kPa[0];
-  x0(model::kP1) = status_.pressure_kPa[1];
-  const model::InputVector<float> previous(desired_[0], desired_[1]);
+  x0(model::kThetaDot) = q.thetadot_rad_per_s;
+  x0(model::kTheta) = q.theta_rad - mpc_theta_offset_rad_;
+  x0(model::kP0) = q.pressure_kPa[0];
+  x0(model::kP1) = q.pressure_kPa[1];
+  const model::InputVector<float> previous(q.previous_desired_kPa[0], q.previous_desired_kPa[1]);
   const auto& solution = mpc_.solve(
       x0, previous,
-      control::mpc::constant_reference<float, kMpcHorizon>(theta_goal_rad_ - mpc_theta_offset_rad_, targets.p_t0_kPa,
+      control::mpc::constant_reference<float, kMpcHorizon>(q.theta_goal_rad - mpc_theta_offset_rad_, targets.p_t0_kPa,
                                                            targets.p_t1_kPa));
-  status_.mpc_status = solution.status;
-  status_.mpc_iterations = solution.iterations;
+  MpcResult r;
+  r.sequence = q.sequence;
+  r.epoch = q.epoch;
+  r.mode = q.mode;
+  r.status = solution.status;
+  r.iterations = solution.iterations;
+  r.usable = solution.status == SolveStatus::kSolved || solution.status == SolveStatus::kIterationCap;
+  if (r.usable) {
+    r.desired_kPa[0] = solution.first_input(0);
+    r.desired_kPa[1] = solution.first_input(1);
+  }
+  r.baseline_input_rad = q.baseline_input_rad;
+  return r;
+}
+
+MpcResult JointController::solve_baseline(const MpcRequest& q) {
+  const auto& solution = baseline_.solve(q.theta_rad, q.thetadot_rad_per_s, q.baseline_input_rad, q.theta_goal_rad);
+  MpcResult r;
+  r.sequence = q.sequence;
+  r.epoch = q.epoch;
+  r.mode = q.mode;
+  r.baseline_input_rad = solution.first_input_rad;
+  r.iterations = solution.iterations;
+  r.status = solution.iterations >= config_.baseline_settings.max_iterations ? SolveStatus::kIterationCap
+                                                                             : SolveStatus::kSolved;
+  r.usable = true;
+  const control::baseline::PressurePair pd = control::baseline::pressures_for_equilibrium_angle(
+      config_.joint, r.baseline_input_rad, q.stiffness_pressure_kPa,
+      static_cast<float>(config_.mpc_limits.pressure_min_kPa), static_cast<float>(config_.mpc_limits.pressure_max_kPa));
+  r.desired_kPa[0] = pd.p_d0_kPa;
+  r.desired_kPa[1] = pd.p_d1_kPa;
+  return r;
+}
+
+void JointController::apply_mpc_result(const MpcResult& r) {
+  status_.mpc_status = r.status;
+  status_.mpc_iterations = r.iterations;
   ++status_.mpc_solves;
-  if (solution.status == SolveStatus::kSolved || solution.status == SolveStatus::kIterationCap) {
-    desired_[0] = solution.first_input(0);
-    desired_[1] = solution.first_input(1);
+  if (r.mode == ControlMode::kBaselineMpc) baseline_input_rad_ = r.baseline_input_rad;
+  if (r.usable) {
+    desired_[0] = r.desired_kPa[0];
+    desired_[1] = r.desired_kPa[1];
   } else {
     mpc_trouble_ = true;
   }
 }
 
-void JointController::run_baseline() {
-  const auto& solution = baseline_.solve(status_.theta_rad, status_.thetadot_rad_per_s, baseline_input_rad_,
-                                         theta_goal_rad_);
-  baseline_input_rad_ = solution.first_input_rad;
-  status_.mpc_iterations = solution.iterations;
-  status_.mpc_status = solution.iterations >= config_.baseline_settings.max_iterations ? SolveStatus::kIterationCap
-                                                                                       : SolveStatus::kSolved;
-  ++status_.mpc_solves;
-  const control::baseline::PressurePair pd = control::baseline::pressures_for_equilibrium_angle(
-      config_.joint, baseline_input_rad_, stiffness_pressure_kPa_, static_cast<float>(config_.mpc_limits.pressure_min_kPa),
-      static_cast<float>(config_.mpc_limits.pressure_max_kPa));
-  desired_[0] = pd.p_d0_kPa;
-  desired_[1] = pd.p_d1_kPa;
-}
-
-void JointController::choose_desired_pressures(bool* mpc_ran) {
+void JointController::choose_desired_pressures(const MpcResult* arrived, MpcRequest* request, bool inline_solve,
+                                               TickOutputs* out) {
   if (!running_ || running_mode_ != state_machine_.mode()) on_mode_entry();
   switch (running_mode_) {
     case ControlMode::kHoldPressures:
@@ -310,17 +359,22 @@ void JointController::choose_desired_pressures(bool* mpc_ran) {
       desired_[1] = direct_pressure_kPa_[1];
       break;
     case ControlMode::kPositionStiffnessMpc:
-      if (++ticks_since_mpc_ >= static_cast<uint32_t>(config_.mpc_period_ticks)) {
-        ticks_since_mpc_ = 0;
-        run_mpc();
-        *mpc_ran = true;
-      }
-      break;
     case ControlMode::kBaselineMpc:
+      // A result solved for this mode run arrives first, so that a new request starts from the P_D it set.
+      if (arrived != nullptr && arrived->epoch == mpc_epoch_ && arrived->mode == running_mode_) {
+        apply_mpc_result(*arrived);
+        out->mpc_ran = true;
+      }
       if (++ticks_since_mpc_ >= static_cast<uint32_t>(config_.mpc_period_ticks)) {
         ticks_since_mpc_ = 0;
-        run_baseline();
-        *mpc_ran = true;
+        const MpcRequest q = make_mpc_request();
+        if (inline_solve) {
+          apply_mpc_result(solve_mpc_step(q));
+          out->mpc_ran = true;
+        } else if (request != nullptr) {
+          *request = q;
+          out->mpc_requested = true;
+        }
       }
       break;
     case ControlMode::kVent:
@@ -328,7 +382,14 @@ void JointController::choose_desired_pressures(bool* mpc_ran) {
   }
 }
 
-TickOutputs JointController::tick(const TickInputs& in) {
+TickOutputs JointController::tick(const TickInputs& in) { return run_tick(in, nullptr, nullptr, true); }
+
+TickOutputs JointController::tick_inner(const TickInputs& in, const MpcResult* arrived, MpcRequest* request) {
+  return run_tick(in, arrived, request, false);
+}
+
+TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request,
+                                      bool inline_solve) {
   TickOutputs out;
   now_us_ = in.now_us;
   if (in.pressure_fresh) {
@@ -357,7 +418,7 @@ TickOutputs JointController::tick(const TickInputs& in) {
   const float dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;
   const SafeAction action = state_machine_.safe_action();
   if (action == SafeAction::kNone) {
-    choose_desired_pressures(&out.mpc_ran);
+    choose_desired_pressures(arrived, request, inline_solve, &out);
     if (mpc_trouble_) {
       // The solver failed this tick: latch now and hold the last safe pressures in this very tick.
       state_machine_.latch_faults(kFaultMpcTrouble);

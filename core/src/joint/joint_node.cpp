@@ -246,10 +246,20 @@ TickInputs JointNode::take_tick_inputs(uint64_t now_us) {
 }
 
 TickOutputs JointNode::tick(const TickInputs& inputs) {
-  ++counters_.ticks;
   const TickOutputs out = controller_->tick(inputs);
+  after_tick(out, inputs.now_us);
+  return out;
+}
+
+TickOutputs JointNode::tick_split(const TickInputs& inputs, const MpcResult* arrived, MpcRequest* request) {
+  const TickOutputs out = controller_->tick_inner(inputs, arrived, request);
+  after_tick(out, inputs.now_us);
+  return out;
+}
+
+void JointNode::after_tick(const TickOutputs& out, uint64_t now) {
+  ++counters_.ticks;
   last_tick_ran_mpc_ = out.mpc_ran;
-  const uint64_t now = inputs.now_us;
   if (!schedule_started_) {
     schedule_started_ = true;
     next_heartbeat_us_ = now;
@@ -269,7 +279,6 @@ TickOutputs JointNode::tick(const TickInputs& inputs) {
       if (next_telemetry_us_ <= now) next_telemetry_us_ = now + period_us;
     }
   }
-  return out;
 }
 
 void JointNode::report_loop_timing(float last_tick_compute_s, bool overrun) {

@@ -9,6 +9,17 @@
 //   3. the safe action or the mode decides the desired pressures P_D (the MPC runs every mpc_period_ticks),
 //   4. the PID loops turn P_D into valve commands.
 // A fault seen in step 2 reaches the valves in step 4 of the same tick.
+//
+// Two ways to run it:
+//   - tick(): everything in one call, the MPC solve inline in step 3 (the host nodes and the simulator).
+//   - tick_inner() + solve_mpc_step(): the firmware's split. tick_inner() is the 1 kHz high-priority part; when an
+//     MPC step is due it fills an MpcRequest (a copy of everything the solve needs) instead of solving. The
+//     low-priority context runs solve_mpc_step() on that copy -- it touches only the two solvers, never the rest
+//     of the controller -- and hands the MpcResult to a later tick_inner(), which applies it (one or more ticks
+//     late: the latency of a real board). Results of a mode that was left meanwhile are dropped (epoch).
+//   tick(in) is exactly tick_inner() with solve_mpc_step() called in the middle and its result applied at once.
+//   The caller must not call configure() while a request is being solved (JointNode's parameter path may call
+//   it: the firmware application holds parameter frames back while the MPC is busy).
 
 #include <cstdint>
 
@@ -30,7 +41,36 @@ struct TickInputs {
 struct TickOutputs {
   float valve_command[2] = {-1.0f, -1.0f};  // [-1, 1]: positive fills, negative vents
   float desired_pressure_kPa[2] = {0.0f, 0.0f};
-  bool mpc_ran = false;                     // an MPC solve happened in this tick
+  bool mpc_ran = false;                     // an MPC result was applied in this tick (solved inline or arrived)
+  bool mpc_requested = false;               // tick_inner(): *request was filled, an MPC step should start now
+};
+
+// Everything one MPC step needs, copied out of the controller by tick_inner() (so the solve can run in another
+// context while the inner ticks go on).
+struct MpcRequest {
+  uint32_t sequence = 0;  // counts requests; the result carries it back
+  uint32_t epoch = 0;     // the mode run it belongs to; a result of an older epoch is dropped
+  ControlMode mode = ControlMode::kPositionStiffnessMpc;  // kPositionStiffnessMpc or kBaselineMpc
+  bool reset_mpc_warm_start = false;       // the controller left or (re)entered a mode since the last solve
+  bool reset_baseline_warm_start = false;
+  float theta_rad = 0.0f;                  // filter estimate at the request
+  float thetadot_rad_per_s = 0.0f;
+  float pressure_kPa[2] = {0.0f, 0.0f};
+  float previous_desired_kPa[2] = {0.0f, 0.0f};  // the P_D applied now (the MPC's u_{-1})
+  float theta_goal_rad = 0.0f;
+  float stiffness_pressure_kPa = 0.0f;
+  float baseline_input_rad = 0.0f;         // the baseline's last theta_e
+};
+
+struct MpcResult {
+  uint32_t sequence = 0;
+  uint32_t epoch = 0;
+  ControlMode mode = ControlMode::kPositionStiffnessMpc;
+  control::mpc::SolveStatus status = control::mpc::SolveStatus::kNotConfigured;
+  int iterations = 0;
+  bool usable = false;                     // desired_kPa holds a solution (solved, or the iteration cap)
+  float desired_kPa[2] = {0.0f, 0.0f};
+  float baseline_input_rad = 0.0f;         // kBaselineMpc: the new theta_e
 };
 
 // What the heartbeat and the telemetry report.
@@ -73,7 +113,14 @@ class JointController {
   // An operator heartbeat: no command, only proof that the operator is there.
   void operator_alive(uint64_t now_us) { last_command_us_ = now_us; }
 
+  // One inner tick with the MPC solved inline (see the top of this file).
   TickOutputs tick(const TickInputs& inputs);
+  // The split: `arrived` is the result of the last request if its solve finished since the previous call
+  // (nullptr if not); out.mpc_requested says *request was filled and a solve should start.
+  TickOutputs tick_inner(const TickInputs& inputs, const MpcResult* arrived, MpcRequest* request);
+  // The MPC step of a request: uses the solvers and the configuration only. Safe to run while tick_inner()
+  // runs (in a lower-priority context), as long as configure() is not called meanwhile.
+  MpcResult solve_mpc_step(const MpcRequest& request);
 
   const ControllerStatus& status() const { return status_; }
   const ControllerConfig& config() const { return config_; }
@@ -83,9 +130,13 @@ class JointController {
  private:
   void update_filter(const TickInputs& in);
   void enter_safe_state();
-  void choose_desired_pressures(bool* mpc_ran);
-  void run_mpc();
-  void run_baseline();
+  // inline_solve: tick() solves a due request at once; tick_inner() hands it out through *request.
+  void choose_desired_pressures(const MpcResult* arrived, MpcRequest* request, bool inline_solve, TickOutputs* out);
+  TickOutputs run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request, bool inline_solve);
+  MpcRequest make_mpc_request();
+  void apply_mpc_result(const MpcResult& result);
+  MpcResult solve_position_stiffness(const MpcRequest& request);
+  MpcResult solve_baseline(const MpcRequest& request);
   void on_mode_entry();
   uint16_t still_active_faults() const;
 
@@ -115,6 +166,12 @@ class JointController {
   bool imu_received_ = false;
   estimation::ImuSample last_imu_;
   uint32_t ticks_since_mpc_ = 0;
+  // The split's bookkeeping. Warm-start resets are carried to the solver by the next request, so the inner tick
+  // never touches a solver that may be in use.
+  uint32_t mpc_sequence_ = 0;
+  uint32_t mpc_epoch_ = 0;
+  bool reset_mpc_pending_ = false;
+  bool reset_baseline_pending_ = false;
 
   // Operator references.
   float theta_goal_rad_ = 0.0f;

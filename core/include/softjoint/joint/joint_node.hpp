@@ -103,6 +103,8 @@ class JointNode {
 
   // Runs one controller tick and queues the periodic frames that are due at inputs.now_us (heartbeat, telemetry).
   TickOutputs tick(const TickInputs& inputs);
+  // The same with the controller's split tick (JointController::tick_inner): the firmware's inner tick.
+  TickOutputs tick_split(const TickInputs& inputs, const MpcResult* arrived, MpcRequest* request);
 
   // The caller's loop timing: the computation time of the last tick (telemetry's solve_time_s, when an MPC
   // solve ran in it) and whether its deadline was missed (the heartbeat's loop_overrun, until it is sent).
@@ -127,6 +129,7 @@ class JointNode {
 
  private:
   FrameOutcome handle_command(const protocol::Message& message, uint64_t now_us);
+  void after_tick(const TickOutputs& out, uint64_t now_us);
   FrameOutcome count_command(CommandStatus status, protocol::MessageKind kind);
   void answer_param(const protocol::ParamRequest& request);
   void queue_heartbeat();

@@ -1,0 +1,88 @@
+#pragma once
+// The joint's firmware application, the same on every board: core's JointNode and JointController (the code the
+// host controller node runs) on a BoardPort, split into the board's execution contexts.
+//
+//   inner_tick()  -- the 1 kHz tick, high priority (board: SysTick or a timer interrupt). In order: the plant I/O
+//                    frames (simulated boards) and the board's sensors, the system-bus frames (commands take
+//                    effect at this tick's time), JointController::tick_inner() (Kalman filter, supervisor, state
+//                    machine, PID loops), the valves, the outgoing frames, the watchdog. A finished MPC result is
+//                    applied in it; a due MPC step is posted to the mailbox and the MPC context is requested.
+//   mpc_work()    -- the MPC, lower priority (board: PendSV). Solves the posted request, if any.
+//   background()  -- thread mode: stores parameters after a successful parameter set (disarmed only).
+//
+// Time: in lockstep (a simulated board whose plant sends lockstep_tick frames) the tick's time is the plant's
+// tick time; otherwise port->now_us().
+//
+// Overruns, reported in the heartbeat's loop_overrun flag (JointNode::report_loop_timing):
+//   - an MPC step fell due while the previous one was still being solved (the new one is skipped; the loops
+//     keep tracking the last P_D),
+//   - the inner tick started more than 1.5 inner periods after the previous one (a tick was lost).
+//
+// Parameter frames (param_request) are held back while an MPC solve is in flight, because a parameter set
+// reconfigures the controller (JointController::configure must not run under a solve).
+
+#include <cstdint>
+
+#include "softjoint/joint/joint_node.hpp"
+#include "softjoint_fw/app/board_port.hpp"
+#include "softjoint_fw/app/mpc_mailbox.hpp"
+#include "softjoint_fw/app/work_stats.hpp"
+
+namespace softjoint::fw::app {
+
+struct AppStats {
+  uint32_t ticks = 0;
+  uint32_t lockstep_ticks = 0;       // ticks timed by a lockstep_tick frame
+  uint32_t mpc_requests = 0;         // requests posted
+  uint32_t mpc_applied = 0;          // results applied by the controller
+  uint32_t mpc_overruns = 0;         // steps skipped because the previous solve was still running
+  uint32_t tick_overruns = 0;        // inner ticks that came more than 1.5 periods late
+  uint32_t tx_dropped = 0;           // frames the port refused
+  uint32_t param_frames_deferred = 0;
+  uint32_t param_stores = 0;
+  uint32_t param_store_failures = 0;
+  uint32_t params_restored = 0;      // stored parameters applied at boot
+  uint32_t tick_work_max = 0;        // work of the longest inner tick (work_per_count units)
+  uint64_t tick_work_total = 0;
+  WorkStats mpc_work;                // work per MPC solve
+};
+
+class JointApp {
+ public:
+  // The port and the controller (static storage, it holds the MPC's matrices) must outlive the app.
+  JointApp(BoardPort* port, joint::JointController* controller)
+      : port_(port), controller_(controller), node_(controller) {}
+
+  // Configures the node and applies the stored parameters (those the controller accepts). Returns the boot
+  // configuration's verdict (JointNode::boot).
+  joint::ConfigError boot(const joint::ControllerConfig& config, const joint::JointNodeSettings& settings);
+
+  void inner_tick();
+  void mpc_work();
+  void background();
+
+  const AppStats& stats() const { return stats_; }
+  const joint::JointNode& node() const { return node_; }
+  const MpcMailbox& mailbox() const { return mailbox_; }
+
+ private:
+  uint32_t work_since(uint32_t counter0);
+  void drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us);
+  void drain_system_frames(uint64_t now_us);
+  void send_frames(const joint::TickOutputs& out);
+  void note_param_set(const protocol::CanFrame& frame, uint32_t refused_before);
+
+  BoardPort* port_;
+  joint::JointController* controller_;
+  joint::JointNode node_;
+  MpcMailbox mailbox_;
+  AppStats stats_;
+  uint64_t inner_period_us_ = 1000;
+  uint64_t last_tick_us_ = 0;
+  bool has_ticked_ = false;
+  protocol::CanFrame held_param_frame_;  // a parameter frame waiting for the MPC to go idle
+  bool param_frame_held_ = false;
+  volatile bool store_pending_ = false;  // set by the inner tick, served by background()
+};
+
+}  // namespace softjoint::fw::app

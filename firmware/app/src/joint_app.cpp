@@ -1,0 +1,175 @@
+#include "softjoint_fw/app/joint_app.hpp"
+
+#include "softjoint/protocol/messages.hpp"
+#include "softjoint/protocol/param_table.hpp"
+
+namespace softjoint::fw::app {
+namespace {
+
+constexpr uint32_t kCommandMask = (1u << protocol::kCommandBits) - 1u;
+
+bool is_command(const protocol::CanFrame& f, uint8_t command) { return (f.id & kCommandMask) == command; }
+
+}  // namespace
+
+joint::ConfigError JointApp::boot(const joint::ControllerConfig& config, const joint::JointNodeSettings& settings) {
+  const joint::ConfigError e = node_.boot(config, settings);
+  const float period_s = node_.controller().config().inner_period_s;
+  inner_period_us_ = static_cast<uint64_t>(period_s * 1e6f + 0.5f);
+  if (e != joint::ConfigError::kOk) return e;
+  ParameterRecord record;
+  if (port_->load_parameters(&record)) {
+    const int n = record.count < ParameterRecord::kCapacity ? record.count : ParameterRecord::kCapacity;
+    for (int i = 0; i < n; ++i) {
+      if (node_.set_param(record.entries[i].id, record.entries[i].value) == protocol::ParamStatus::kOk) {
+        ++stats_.params_restored;
+      }
+    }
+  }
+  return e;
+}
+
+uint32_t JointApp::work_since(uint32_t counter0) { return (port_->work_counter() - counter0) * port_->work_per_count(); }
+
+void JointApp::drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us) {
+  protocol::CanFrame f;
+  while (port_->receive_plant_frame(&f)) {
+    node_.on_plant_frame(f);
+    uint32_t sequence = 0;
+    // Stop at a lockstep tick: frames behind it belong to the next tick.
+    if (node_.take_lockstep_tick(&sequence, lockstep_time_us)) {
+      *lockstep = true;
+      return;
+    }
+  }
+}
+
+void JointApp::drain_system_frames(uint64_t now_us) {
+  protocol::CanFrame f;
+  for (;;) {
+    if (param_frame_held_) {
+      if (mailbox_.busy()) return;  // keep the order: nothing overtakes the held parameter frame
+      f = held_param_frame_;
+      param_frame_held_ = false;
+    } else if (!port_->receive_system_frame(&f)) {
+      return;
+    }
+    if (is_command(f, protocol::ParamRequest::kCommand) && mailbox_.busy()) {
+      held_param_frame_ = f;
+      param_frame_held_ = true;
+      ++stats_.param_frames_deferred;
+      return;
+    }
+    const uint32_t refused_before = node_.counters().param_refused;
+    node_.on_system_frame(f, now_us);
+    note_param_set(f, refused_before);
+  }
+}
+
+void JointApp::note_param_set(const protocol::CanFrame& f, uint32_t refused_before) {
+  if (!is_command(f, protocol::ParamRequest::kCommand)) return;
+  protocol::ParamRequest request;
+  if (protocol::decode(f, node_.settings().node_id, &request) != protocol::DecodeStatus::kOk) return;
+  if (request.op == protocol::ParamOp::kSet && node_.counters().param_refused == refused_before) {
+    store_pending_ = true;
+  }
+}
+
+void JointApp::send_frames(const joint::TickOutputs& out) {
+  port_->write_valves(out.valve_command);
+  protocol::CanFrame f;
+  if (node_.valve_command_frame(out, &f)) {
+    port_->send_plant_frame(f);  // a real board has no plant bus: refused there, not counted
+  }
+  while (node_.pop_tx(&f)) {
+    if (!port_->send_system_frame(f)) ++stats_.tx_dropped;
+  }
+}
+
+void JointApp::inner_tick() {
+  const uint32_t c0 = port_->work_counter();
+  bool lockstep = false;
+  uint32_t lockstep_time_us = 0;
+  drain_plant_frames(&lockstep, &lockstep_time_us);
+  const uint64_t now_us = lockstep ? lockstep_time_us : port_->now_us();
+  if (lockstep) ++stats_.lockstep_ticks;
+  bool overrun = has_ticked_ && now_us - last_tick_us_ > inner_period_us_ + inner_period_us_ / 2;
+  if (overrun) ++stats_.tick_overruns;
+  last_tick_us_ = now_us;
+  has_ticked_ = true;
+
+  drain_system_frames(now_us);
+  joint::TickInputs in = node_.take_tick_inputs(now_us);
+  SensorReadings sensors;
+  port_->read_sensors(&sensors);
+  if (sensors.pressure_fresh) {
+    in.pressure_fresh = true;
+    in.pressure_kPa[0] = sensors.pressure_kPa[0];
+    in.pressure_kPa[1] = sensors.pressure_kPa[1];
+  }
+  if (sensors.imu_fresh) {
+    in.imu_fresh = true;
+    in.imu = sensors.imu;
+  }
+
+  joint::MpcResult result;
+  uint32_t mpc_work_units = 0;
+  const bool arrived = mailbox_.take(&result, &mpc_work_units);
+  joint::MpcRequest request;
+  const joint::TickOutputs out = node_.tick_split(in, arrived ? &result : nullptr, &request);
+  if (out.mpc_ran) ++stats_.mpc_applied;
+  if (out.mpc_requested) {
+    if (mailbox_.post(request)) {
+      ++stats_.mpc_requests;
+      port_->request_mpc();
+    } else {
+      ++stats_.mpc_overruns;
+      overrun = true;
+    }
+  }
+  send_frames(out);
+  port_->kick_watchdog();
+
+  const uint32_t work = work_since(c0);
+  ++stats_.ticks;
+  stats_.tick_work_total += work;
+  if (work > stats_.tick_work_max) stats_.tick_work_max = work;
+  // Telemetry's solve time is that of the MPC step whose result this tick applied.
+  const uint32_t per_s = port_->work_per_second();
+  const float compute_s = per_s == 0 ? 0.0f
+                                     : static_cast<float>(out.mpc_ran ? mpc_work_units : work) /
+                                           static_cast<float>(per_s);
+  node_.report_loop_timing(compute_s, overrun);
+}
+
+void JointApp::mpc_work() {
+  joint::MpcRequest request;
+  if (!mailbox_.begin(&request)) return;
+  const uint32_t c0 = port_->work_counter();
+  // solve_mpc_step touches only the solvers (joint_controller.hpp); the inner tick never does while it runs.
+  const joint::MpcResult result = controller_->solve_mpc_step(request);
+  const uint32_t work = work_since(c0);
+  stats_.mpc_work.add(work);
+  mailbox_.finish(result, work);
+}
+
+void JointApp::background() {
+  if (!store_pending_) return;
+  store_pending_ = false;
+  ParameterRecord record;
+  for (const protocol::ParamInfo& info : protocol::kParamTable) {
+    if (!info.persisted || info.read_only || record.count >= ParameterRecord::kCapacity) continue;
+    float value = 0.0f;
+    if (!node_.get_param(info.id, &value)) continue;
+    record.entries[record.count].id = info.id;
+    record.entries[record.count].value = value;
+    ++record.count;
+  }
+  if (port_->store_parameters(record)) {
+    ++stats_.param_stores;
+  } else {
+    ++stats_.param_store_failures;
+  }
+}
+
+}  // namespace softjoint::fw::app

@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_joint_split SOURCES joint_controller_split_test.cpp)
