@@ -11,3 +11,28 @@ foreach(variant stm32f405 stm32f405_qemu)
     SOFTJOINT_LINKER_SCRIPTS "${CMAKE_CURRENT_SOURCE_DIR}/${variant}.ld;${CMAKE_CURRENT_SOURCE_DIR}/stm32f405_memory.ld;${PROJECT_SOURCE_DIR}/firmware/common/softjoint_cortex_m_sections.ld")
   softjoint_project_warnings(softjoint_board_${variant})
 endforeach()
+
+# The drivers' arithmetic and encodings (bit timing, DAC mapping, ADC scaling, IMU conversion, IWDG, timers,
+# parameter record): no registers, also compiled for the host by tests/unit/stm32f405_drivers.
+add_library(softjoint_stm32f405_portable STATIC
+  portable/can_bit_timing.cpp portable/valve_dac_map.cpp portable/pressure_scale.cpp
+  portable/icm42688_convert.cpp portable/iwdg_config.cpp portable/param_record.cpp portable/timer_division.cpp)
+target_include_directories(softjoint_stm32f405_portable PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/portable
+                           ${PROJECT_SOURCE_DIR}/hal/include)
+target_link_libraries(softjoint_stm32f405_portable PUBLIC softjoint_core)
+softjoint_project_warnings(softjoint_stm32f405_portable)
+
+# The register-level drivers. A static library: an image links only the drivers it uses (and with them their
+# interrupt handlers, which replace the weak defaults of the vector table).
+add_library(softjoint_stm32f405_drivers STATIC
+  gpio.cpp timers.cpp bxcan.cpp valve_dac.cpp pressure_adc.cpp imu_spi.cpp watchdog.cpp param_flash.cpp)
+target_include_directories(softjoint_stm32f405_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(softjoint_stm32f405_drivers PUBLIC softjoint_stm32f405_portable softjoint_fw_common)
+softjoint_project_warnings(softjoint_stm32f405_drivers)
+
+# The product image: JointApp (firmware/app) on this board's port. Built when the application exists.
+if(TARGET softjoint_fw_app)
+  softjoint_add_firmware_image(NAME softjoint_stm32f405 BOARD stm32f405
+    SOURCES app_main.cpp stm32_port.cpp
+    LIBS softjoint_fw_app softjoint_stm32f405_drivers softjoint_core)
+endif()

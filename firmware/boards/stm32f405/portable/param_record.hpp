@@ -1,0 +1,56 @@
+#pragma once
+// The parameter record kept in one flash sector, and its payload of persisted parameters. Pure encoding
+// (host-tested); param_flash.cpp erases and programs the sector.
+//
+// Record (little-endian, 32-bit words, as the Cortex-M4 stores them):
+//   word 0  magic 0x52504A53 ("SJPR")
+//   word 1  schema version [15:0] (protocol::kParamSchemaVersion), reserved [31:16] = 0
+//   word 2  payload length in bytes (a multiple of 4, at most kMaxPayloadBytes)
+//   ...     payload
+//   last    CRC-32 (IEEE 802.3: reflected polynomial 0xEDB88320, init and final xor 0xFFFFFFFF) of everything
+//           before it. Software CRC rather than the STM32 CRC unit: the host tools can check a dumped record.
+// Payload: one 8-byte entry per persisted parameter: id [15:0], reserved [31:16] = 0, then the value as float32.
+
+#include <cstddef>
+#include <cstdint>
+
+namespace softjoint::board {
+
+uint32_t crc32_ieee(const uint8_t* data, size_t size, uint32_t crc = 0);
+
+inline constexpr uint32_t kParamRecordMagic = 0x52504A53U;
+inline constexpr size_t kParamRecordHeaderBytes = 12;
+inline constexpr size_t kMaxParamEntries = 32;
+inline constexpr size_t kParamEntryBytes = 8;
+inline constexpr size_t kMaxPayloadBytes = kMaxParamEntries * kParamEntryBytes;
+inline constexpr size_t kMaxParamRecordBytes = kParamRecordHeaderBytes + kMaxPayloadBytes + 4;
+
+enum class ParamRecordStatus : uint8_t {
+  kOk = 0,
+  kErased,          // the sector holds no record (reads as 0xFF): first boot
+  kBadMagic,        // something else is there
+  kWrongSchema,     // a record from an older (or newer) firmware's parameter table
+  kBadLength,       // length not a multiple of the entry size or beyond the maximum / the buffer
+  kBadCrc,          // corrupt (interrupted write, worn cell)
+  kBufferTooSmall,  // encode: the output cannot hold the record
+  kTooManyEntries,
+  kBadEntry,        // a payload entry with nonzero reserved bits or a non-finite value
+};
+
+const char* to_string(ParamRecordStatus status);
+
+struct ParamEntry {
+  uint16_t id = 0;
+  float value = 0.0f;
+};
+
+// Writes the record for entries[0..count) under schema into out (capacity bytes); *size gets its length.
+ParamRecordStatus encode_param_record(uint16_t schema, const ParamEntry* entries, size_t count, uint8_t* out,
+                                      size_t capacity, size_t* size);
+
+// Checks the record in data[0..size) (size may exceed the record: a whole sector) against expected_schema and
+// fills entries (capacity kMaxParamEntries is always enough); *count gets the number of entries.
+ParamRecordStatus decode_param_record(const uint8_t* data, size_t size, uint16_t expected_schema,
+                                      ParamEntry* entries, size_t capacity, size_t* count);
+
+}  // namespace softjoint::board
