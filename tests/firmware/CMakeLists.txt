@@ -29,7 +29,8 @@ softjoint_add_unit_test(NAME test_fw_text_format
   SOURCES text_format_test.cpp ${PROJECT_SOURCE_DIR}/firmware/common/src/text_format.cpp)
 target_include_directories(test_fw_text_format PRIVATE ${PROJECT_SOURCE_DIR}/firmware/common/include)
 
-foreach(image fw_selfcheck fw_icount_check fw_fault_check fw_stm32f405_core fw_stm32f405_selfcheck)
+foreach(image fw_selfcheck fw_icount_check fw_fault_check fw_stm32f405_core fw_stm32f405_selfcheck
+              softjoint_stm32f405)
   add_test(NAME firmware_no_heap.${image}
            COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/check_no_heap.py ${images}/${image}.elf
                    --nm ${SOFTJOINT_ARM_NM})
@@ -55,7 +56,7 @@ add_test(NAME firmware_fault_reports_and_exits
                  --expect-regex "FAULT HardFault")
 set_tests_properties(
   firmware_no_heap.fw_selfcheck firmware_no_heap.fw_icount_check firmware_no_heap.fw_fault_check
-  firmware_no_heap.fw_stm32f405_core firmware_no_heap.fw_stm32f405_selfcheck
+  firmware_no_heap.fw_stm32f405_core firmware_no_heap.fw_stm32f405_selfcheck firmware_no_heap.softjoint_stm32f405
   firmware_no_heap_catches_malloc firmware_selfcheck_matches_host firmware_stm32f405_selfcheck_matches_host firmware_selfcheck_comparator
   firmware_icount_counts_loops firmware_fault_reports_and_exits
   PROPERTIES LABELS firmware TIMEOUT 180)

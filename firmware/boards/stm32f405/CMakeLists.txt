@@ -30,9 +30,7 @@ target_include_directories(softjoint_stm32f405_drivers PUBLIC ${CMAKE_CURRENT_SO
 target_link_libraries(softjoint_stm32f405_drivers PUBLIC softjoint_stm32f405_portable softjoint_fw_common)
 softjoint_project_warnings(softjoint_stm32f405_drivers)
 
-# The product image: JointApp (firmware/app) on this board's port. Built when the application exists.
-if(TARGET softjoint_fw_app)
-  softjoint_add_firmware_image(NAME softjoint_stm32f405 BOARD stm32f405
-    SOURCES app_main.cpp stm32_port.cpp
-    LIBS softjoint_fw_app softjoint_stm32f405_drivers softjoint_core)
-endif()
+# The product image: JointApp (firmware/app) on this board's port; ./softjoint flash writes it.
+softjoint_add_firmware_image(NAME softjoint_stm32f405 BOARD stm32f405
+  SOURCES app_main.cpp stm32_port.cpp
+  LIBS softjoint_fw_app softjoint_stm32f405_drivers softjoint_core)

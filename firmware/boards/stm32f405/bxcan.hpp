@@ -36,6 +36,9 @@ class Bxcan1 final : public hal::CanBus {
   static constexpr size_t kRxRingCapacity = 32;  // power of two
 
   explicit Bxcan1(const hal::Clock* clock) : clock_(clock) {}
+  // A static object, never deleted. hal's interfaces have virtual destructors, so the compiler emits a deleting
+  // destructor; this class operator delete keeps it off the global one (and with it malloc/free).
+  static void operator delete(void*) { __builtin_trap(); }
 
   // Pins, clock, bit timing, the node filter, interrupts; leaves initialisation mode. kInvalidArgument for a
   // bitrate that cannot be made exactly, kNoDevice when the controller does not leave initialisation (no

@@ -16,6 +16,9 @@ inline constexpr uint32_t kApb1TimerClockHz = 84'000'000;
 // the inner tick does, every millisecond).
 class MicrosecondClock final : public hal::Clock {
  public:
+  // A static object, never deleted. hal's interfaces have virtual destructors, so the compiler emits a deleting
+  // destructor; this class operator delete keeps it off the global one (and with it malloc/free).
+  static void operator delete(void*) { __builtin_trap(); }
   void start();
   uint64_t now_us() const;
   int64_t now_ns() const override { return static_cast<int64_t>(now_us() * 1000U); }
