@@ -110,6 +110,7 @@ ImuStatus ImuSpi::open(const icm42688::Config& config) {
 
   const bool ok =
       write_register(icm42688::kRegIntConfig, icm42688::kIntConfigPushPullActiveHigh) &&
+      write_register(icm42688::kRegIntConfig1, icm42688::kIntConfig1Default) &&
       write_register(icm42688::kRegGyroConfig0, icm42688::gyro_config0(config.gyro_range, config.rate)) &&
       write_register(icm42688::kRegAccelConfig0, icm42688::accel_config0(config.accel_range, config.rate)) &&
       write_register(icm42688::kRegIntSource0, icm42688::kIntSource0DataReady) &&
@@ -127,7 +128,7 @@ void ImuSpi::read(estimation::ImuSample* sample, bool* fresh) {
   if (status_ != ImuStatus::kOk) return;
   uint8_t int_status = 0;
   if (!read_registers(icm42688::kRegIntStatus, &int_status, 1)) return;
-  if ((int_status & icm42688::kIntSource0DataReady) == 0U) {  // DATA_RDY_INT is bit 3 of INT_STATUS too
+  if ((int_status & icm42688::kIntStatusDataReady) == 0U) {
     ++counters_.not_ready;
     return;
   }

@@ -17,6 +17,7 @@ inline constexpr uint8_t kRegIntStatus = 0x2D;
 inline constexpr uint8_t kRegPwrMgmt0 = 0x4E;
 inline constexpr uint8_t kRegGyroConfig0 = 0x4F;   // GYRO_FS_SEL [7:5], GYRO_ODR [3:0]
 inline constexpr uint8_t kRegAccelConfig0 = 0x50;  // ACCEL_FS_SEL [7:5], ACCEL_ODR [3:0]
+inline constexpr uint8_t kRegIntConfig1 = 0x64;    // bit 4 INT_ASYNC_RESET: must be cleared for INT1 to work
 inline constexpr uint8_t kRegIntSource0 = 0x65;    // bit 3 UI_DRDY_INT1_EN
 inline constexpr uint8_t kRegWhoAmI = 0x75;
 inline constexpr uint8_t kRegBankSel = 0x76;
@@ -24,7 +25,9 @@ inline constexpr uint8_t kWhoAmIValue = 0x47;
 inline constexpr uint8_t kSpiRead = 0x80;          // address MSB set: read
 inline constexpr uint8_t kPwrMgmt0LowNoise = 0x0F; // GYRO_MODE = 11 and ACCEL_MODE = 11 (low-noise), temp on
 inline constexpr uint8_t kIntConfigPushPullActiveHigh = 0x03;  // INT1 push-pull, active high, pulsed
+inline constexpr uint8_t kIntConfig1Default = 0x00;  // INT_ASYNC_RESET cleared, default pulse timing (ODR <= 4 kHz)
 inline constexpr uint8_t kIntSource0DataReady = 0x08;
+inline constexpr uint8_t kIntStatusDataReady = 0x08;  // INT_STATUS bit 3 DATA_RDY_INT, cleared by reading it
 inline constexpr int kBurstBytes = 12;
 // A data register holds -32768 until the first sample after power-up or a mode change.
 inline constexpr int16_t kInvalidSample = -32768;
