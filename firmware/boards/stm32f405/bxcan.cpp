@@ -5,6 +5,7 @@
 #include "nvic.hpp"
 #include "pins.hpp"
 #include "rcc.hpp"
+#include "softjoint/protocol/can_id.hpp"
 
 namespace softjoint::board {
 namespace {
@@ -47,6 +48,8 @@ constexpr uint32_t kRf0rFmp = 3U << 0;
 constexpr uint32_t kRf0rFull = 1U << 3;
 constexpr uint32_t kRf0rFovr = 1U << 4;
 constexpr uint32_t kRf0rRfom = 1U << 5;
+constexpr uint32_t kTsrRqcpAll = (1U << 0) | (1U << 8) | (1U << 16);
+constexpr uint32_t kIerTmeie = 1U << 0;
 constexpr uint32_t kIerFmpie0 = 1U << 1;
 constexpr uint32_t kIerFovie0 = 1U << 3;
 constexpr uint32_t kIerEwgie = 1U << 8;
@@ -69,7 +72,23 @@ Bxcan1* g_open_bus = nullptr;
 
 bool in_init() { return (can(kMsr) & kMsrInak) != 0U; }
 bool not_in_init() { return !in_init(); }
-bool mailbox_free() { return (can(kTsr) & kTsrTmeAll) != 0U; }
+
+void write_mailbox(const protocol::CanFrame& frame) {
+  // CODE is the number of an empty mailbox when any is empty.
+  const uint32_t box = (can(kTsr) >> kTsrCodeShift) & 3U;
+  const uint32_t base = kTxMailbox + 0x10U * box;
+  uint32_t low = 0;
+  uint32_t high = 0;
+  for (uint32_t i = 0; i < 4; ++i) {
+    low |= static_cast<uint32_t>(frame.data[i]) << (8U * i);
+    high |= static_cast<uint32_t>(frame.data[i + 4]) << (8U * i);
+  }
+  can(base + kIr) = frame.id << kStidShift;  // standard id, data frame, TXRQ clear
+  can(base + kDtr) = frame.dlc;
+  can(base + kDlr) = low;
+  can(base + kDhr) = high;
+  can(base + kIr) = (frame.id << kStidShift) | kIrTxrq;
+}
 
 }  // namespace
 
@@ -84,6 +103,7 @@ bool Bxcan1::wait_until(bool (*done)(), int64_t timeout_ns) const {
 }
 
 hal::CanStatus Bxcan1::open(const BxcanSettings& settings) {
+  if (!protocol::is_valid_node(settings.node_id)) return hal::CanStatus::kInvalidArgument;
   if (compute_can_bit_timing(kApb1ClockHz, settings.bitrate_bps, settings.sample_point_permille, &timing_) !=
       CanBitTimingStatus::kOk)
     return hal::CanStatus::kInvalidArgument;
@@ -102,10 +122,12 @@ hal::CanStatus Bxcan1::open(const BxcanSettings& settings) {
   const hal::CanFilter node = node_filter(settings.node_id);
   set_filters(&node, 1);
 
-  can(kIer) = kIerFmpie0 | kIerFovie0 | kIerEwgie | kIerEpvie | kIerBofie | kIerLecie | kIerErrie;
+  can(kIer) = kIerTmeie | kIerFmpie0 | kIerFovie0 | kIerEwgie | kIerEpvie | kIerBofie | kIerLecie | kIerErrie;
   g_open_bus = this;
+  nvic::set_priority(nvic::kCan1TxIrq, settings.rx_priority);
   nvic::set_priority(nvic::kCan1Rx0Irq, settings.rx_priority);
   nvic::set_priority(nvic::kCan1SceIrq, settings.rx_priority);
+  nvic::enable(nvic::kCan1TxIrq);
   nvic::enable(nvic::kCan1Rx0Irq);
   nvic::enable(nvic::kCan1SceIrq);
 
@@ -116,29 +138,44 @@ hal::CanStatus Bxcan1::open(const BxcanSettings& settings) {
   return hal::CanStatus::kOk;
 }
 
+void Bxcan1::fill_mailboxes() {
+  while (tx_count_ > 0 && (can(kTsr) & kTsrTmeAll) != 0U) {
+    write_mailbox(tx_queue_[tx_head_]);
+    tx_head_ = (tx_head_ + 1) % kTxQueueCapacity;
+    tx_count_ = tx_count_ - 1;
+  }
+}
+
 hal::CanStatus Bxcan1::send(const protocol::CanFrame& frame, int64_t timeout_ns) {
   if (!open_) return hal::CanStatus::kNotOpen;
   if (hal::validate_can_frame(frame) != hal::CanStatus::kOk) return hal::CanStatus::kInvalidArgument;
   if ((can(kEsr) & kEsrBoff) != 0U) return hal::CanStatus::kBusOff;
-  if (!wait_until(mailbox_free, timeout_ns)) {
-    ++tx_timeouts_;
-    return (can(kEsr) & kEsrBoff) != 0U ? hal::CanStatus::kBusOff : hal::CanStatus::kNoBuffer;
+  const int64_t start = (timeout_ns != 0 && clock_ != nullptr) ? clock_->now_ns() : 0;
+  for (;;) {
+    // The queue is shared with the TX interrupt: a short critical section instead of a lock-free ring, because
+    // the mailboxes themselves must be filled by one side at a time too.
+    const uint32_t primask = nvic::save_and_disable_interrupts();
+    bool queued = false;
+    if (tx_count_ < kTxQueueCapacity) {
+      tx_queue_[(tx_head_ + tx_count_) % kTxQueueCapacity] = frame;
+      tx_count_ = tx_count_ + 1;
+      queued = true;
+    }
+    fill_mailboxes();
+    nvic::restore_interrupts(primask);
+    if (queued) return hal::CanStatus::kOk;
+    const bool expired =
+        timeout_ns == 0 || clock_ == nullptr || (timeout_ns > 0 && clock_->now_ns() - start >= timeout_ns);
+    if (expired) {
+      ++tx_timeouts_;
+      return (can(kEsr) & kEsrBoff) != 0U ? hal::CanStatus::kBusOff : hal::CanStatus::kNoBuffer;
+    }
   }
-  // CODE is the number of an empty mailbox when any is empty.
-  const uint32_t box = (can(kTsr) >> kTsrCodeShift) & 3U;
-  const uint32_t base = kTxMailbox + 0x10U * box;
-  uint32_t low = 0;
-  uint32_t high = 0;
-  for (uint32_t i = 0; i < 4; ++i) {
-    low |= static_cast<uint32_t>(frame.data[i]) << (8U * i);
-    high |= static_cast<uint32_t>(frame.data[i + 4]) << (8U * i);
-  }
-  can(base + kIr) = frame.id << kStidShift;  // standard id, data frame, TXRQ clear
-  can(base + kDtr) = frame.dlc;
-  can(base + kDlr) = low;
-  can(base + kDhr) = high;
-  can(base + kIr) = (frame.id << kStidShift) | kIrTxrq;
-  return hal::CanStatus::kOk;
+}
+
+void Bxcan1::on_tx_interrupt() {
+  can(kTsr) = kTsrRqcpAll;  // rc_w1: acknowledges the finished requests (and their TXOK/ALST/TERR)
+  fill_mailboxes();
 }
 
 void Bxcan1::on_rx0_interrupt() {
@@ -246,6 +283,10 @@ hal::CanErrorCounters Bxcan1::error_counters() const {
 }
 
 }  // namespace softjoint::board
+
+extern "C" void CAN1_TX_IRQHandler() {
+  if (softjoint::board::g_open_bus != nullptr) softjoint::board::g_open_bus->on_tx_interrupt();
+}
 
 extern "C" void CAN1_RX0_IRQHandler() {
   if (softjoint::board::g_open_bus != nullptr) softjoint::board::g_open_bus->on_rx0_interrupt();

@@ -3,8 +3,9 @@
 //
 //   - bit timing from PCLK1 (42 MHz) for the configured bitrate, sample point ~87.5 % (portable/can_bit_timing);
 //   - acceptance filters in 16-bit mask mode, all into FIFO 0 (set_filters; open() installs the node's range);
-//   - transmit through the three mailboxes with TXFP = 1, so frames leave in the order they were queued (the
-//     JointNode's ring is oldest first);
+//   - transmit through the three mailboxes with TXFP = 1, so frames leave in the order they were requested; a
+//     16-frame software queue in front of them, refilled by the mailbox-empty interrupt (CAN1_TX), takes the
+//     bursts of a tick (heartbeat, the telemetry pair, parameter answers) without dropping the fourth frame;
 //   - receive: the FIFO 0 interrupt (CAN1_RX0) moves frames with their time stamp into a software ring, so the
 //     3-deep hardware FIFO never overruns while the inner tick runs; hardware overruns (FOVR0) and software ring
 //     overflows are both counted as rx_overflows;
@@ -34,6 +35,7 @@ struct BxcanSettings {
 class Bxcan1 final : public hal::CanBus {
  public:
   static constexpr size_t kRxRingCapacity = 32;  // power of two
+  static constexpr size_t kTxQueueCapacity = 16;
 
   explicit Bxcan1(const hal::Clock* clock) : clock_(clock) {}
   // A static object, never deleted. hal's interfaces have virtual destructors, so the compiler emits a deleting
@@ -41,8 +43,8 @@ class Bxcan1 final : public hal::CanBus {
   static void operator delete(void*) { __builtin_trap(); }
 
   // Pins, clock, bit timing, the node filter, interrupts; leaves initialisation mode. kInvalidArgument for a
-  // bitrate that cannot be made exactly, kNoDevice when the controller does not leave initialisation (no
-  // transceiver, RX stuck dominant) within 10 ms.
+  // bitrate that cannot be made exactly or a node outside 1..55, kNoDevice when the controller does not leave
+  // initialisation (no transceiver, RX stuck dominant) within 10 ms.
   hal::CanStatus open(const BxcanSettings& settings);
   CanBitTiming timing() const { return timing_; }
 
@@ -52,12 +54,16 @@ class Bxcan1 final : public hal::CanBus {
   hal::CanBusState state() const override;
   hal::CanErrorCounters error_counters() const override;
 
-  // Interrupt entry points (CAN1_RX0_IRQHandler / CAN1_SCE_IRQHandler call these on the open instance).
+  // Interrupt entry points (CAN1_TX/RX0/SCE_IRQHandler call these on the open instance).
+  void on_tx_interrupt();
   void on_rx0_interrupt();
   void on_sce_interrupt();
+  size_t tx_queued() const { return tx_count_; }
 
  private:
   bool wait_until(bool (*done)(), int64_t timeout_ns) const;
+  // Moves queued frames into free mailboxes, oldest first. Interrupts masked or in the TX interrupt.
+  void fill_mailboxes();
 
   const hal::Clock* clock_;
   bool open_ = false;
@@ -72,6 +78,9 @@ class Bxcan1 final : public hal::CanBus {
   std::atomic<uint32_t> rx_overflows_{0};
   std::atomic<uint32_t> error_frames_{0};
   std::atomic<uint32_t> bus_off_events_{0};
+  protocol::CanFrame tx_queue_[kTxQueueCapacity];
+  size_t tx_head_ = 0;  // oldest queued frame
+  volatile size_t tx_count_ = 0;
   uint32_t tx_timeouts_ = 0;
   bool was_bus_off_ = false;
 };

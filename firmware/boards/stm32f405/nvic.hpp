@@ -9,6 +9,7 @@
 namespace softjoint::board::nvic {
 
 // Interrupt numbers (the vector table's order in startup.cpp, RM0090 table 61).
+inline constexpr uint32_t kCan1TxIrq = 19;
 inline constexpr uint32_t kCan1Rx0Irq = 20;
 inline constexpr uint32_t kCan1SceIrq = 22;
 inline constexpr uint32_t kTim7Irq = 55;
