@@ -79,6 +79,25 @@ expect_error "unknown tool" "unknown tool 'jlink'" --dry-run --tool jlink
 expect_error "--tool without a value" "--tool needs a value" --dry-run --tool
 expect_error "--image without a value" "--image needs a path" --dry-run --image
 
+# An image the build's fit check marked as too large: a dry run warns and prints, a real run refuses before it
+# looks for the tool.
+touch "$tmp/big.elf"
+echo '{"image": "big", "fits_chip": false}' >"$tmp/big.fit.json"
+expect_output "dry run of an image that does not fit still prints the command" \
+  "openocd -f interface/stlink.cfg -f target/stm32f4x.cfg -c 'program $tmp/big.elf verify reset exit'" \
+  --dry-run --image "$tmp/big.elf"
+if "$sj" flash --dry-run --image "$tmp/big.elf" 2>&1 >/dev/null | grep -q "does not fit"; then
+  echo "ok   the dry run warns that it does not fit"
+else
+  echo "FAIL the dry run does not warn about the fit"
+  failures=$((failures + 1))
+fi
+expect_error "a real run refuses an image that does not fit" "big.elf does not fit the STM32F405" --image "$tmp/big.elf"
+echo '{"image": "board", "fits_chip": true}' >"$tmp/board.fit.json"
+expect_output "an image that fits is not refused" \
+  "openocd -f interface/stlink.cfg -f target/stm32f4x.cfg -c 'program $tmp/board.elf verify reset exit'" \
+  --dry-run --image "$tmp/board.elf"
+
 # The verb is listed with its one-line description.
 help=$("$sj" --help)
 if grep -q "^  flash .*ST-LINK" <<<"$help"; then
