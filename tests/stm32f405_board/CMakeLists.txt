@@ -13,3 +13,11 @@ add_test(NAME firmware_stm32f405_drivers_absent_hw
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tools/qemu/run_image.py ${image} --machine netduinoplus2
                  --timeout 60 --expect-regex "${expected}")
 set_tests_properties(firmware_stm32f405_drivers_absent_hw PROPERTIES LABELS firmware TIMEOUT 120)
+
+# The fit check (firmware/boards/stm32f405/check_fit.cmake) against the size report and against made-up tables.
+find_program(SOFTJOINT_ARM_SIZE arm-none-eabi-size REQUIRED)
+add_test(NAME firmware_stm32f405_fit_check
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/check_fit_test.py
+                 ${PROJECT_SOURCE_DIR}/firmware/boards/stm32f405/check_fit.cmake ${SOFTJOINT_FIRMWARE_BINARY_DIR}/images
+                 ${SOFTJOINT_ARM_SIZE})
+set_tests_properties(firmware_stm32f405_fit_check PROPERTIES LABELS firmware TIMEOUT 60)

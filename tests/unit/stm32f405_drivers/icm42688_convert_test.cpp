@@ -76,3 +76,13 @@ TEST(Stm32Icm42688, RefusesBadMountings) {
   c.gyro_range = static_cast<icm::GyroRange>(5);
   EXPECT_EQ(icm::validate(c), icm::ConfigStatus::kBadRange);
 }
+
+TEST(Stm32Icm42688, EveryStatusHasItsOwnReason) {
+  const icm::ConfigStatus all[] = {icm::ConfigStatus::kOk,      icm::ConfigStatus::kBadRange,
+                                   icm::ConfigStatus::kBadRate, icm::ConfigStatus::kBadAxes,
+                                   icm::ConfigStatus::kBadSigns, icm::ConfigStatus::kMirrored};
+  for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i) {
+    EXPECT_STRNE(icm::to_string(all[i]), "unknown");
+    for (size_t j = 0; j < i; ++j) EXPECT_STRNE(icm::to_string(all[i]), icm::to_string(all[j]));
+  }
+}

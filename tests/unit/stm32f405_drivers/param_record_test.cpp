@@ -96,3 +96,14 @@ TEST(Stm32ParamRecord, EncodeRefusals) {
   EXPECT_EQ(sb::encode_param_record(1, nullptr, 0, buffer, sizeof buffer, &size), sb::ParamRecordStatus::kOk);
   EXPECT_EQ(size, 16u);
 }
+
+TEST(Stm32ParamRecord, EveryStatusHasItsOwnReason) {
+  const sb::ParamRecordStatus all[] = {
+      sb::ParamRecordStatus::kOk,        sb::ParamRecordStatus::kErased,         sb::ParamRecordStatus::kBadMagic,
+      sb::ParamRecordStatus::kWrongSchema, sb::ParamRecordStatus::kBadLength,    sb::ParamRecordStatus::kBadCrc,
+      sb::ParamRecordStatus::kBufferTooSmall, sb::ParamRecordStatus::kTooManyEntries, sb::ParamRecordStatus::kBadEntry};
+  for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i) {
+    EXPECT_STRNE(sb::to_string(all[i]), "unknown");
+    for (size_t j = 0; j < i; ++j) EXPECT_STRNE(sb::to_string(all[i]), sb::to_string(all[j]));
+  }
+}

@@ -64,3 +64,13 @@ TEST(Stm32PressureScale, ValidationNamesTheProblem) {
   p.sensor_V_at_zero = INFINITY;
   EXPECT_EQ(sb::validate(p), sb::PressureSensorStatus::kNotFinite);
 }
+
+TEST(Stm32PressureScale, EveryStatusHasItsOwnReason) {
+  const sb::PressureSensorStatus all[] = {sb::PressureSensorStatus::kOk,        sb::PressureSensorStatus::kNotFinite,
+                                          sb::PressureSensorStatus::kBadVref,   sb::PressureSensorStatus::kBadDivider,
+                                          sb::PressureSensorStatus::kBadSpan,   sb::PressureSensorStatus::kBadValidBand};
+  for (size_t i = 0; i < sizeof all / sizeof all[0]; ++i) {
+    EXPECT_STRNE(sb::to_string(all[i]), "unknown");
+    for (size_t j = 0; j < i; ++j) EXPECT_STRNE(sb::to_string(all[i]), sb::to_string(all[j]));
+  }
+}
