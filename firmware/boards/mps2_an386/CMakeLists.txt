@@ -7,3 +7,9 @@ target_link_options(softjoint_board_mps2_an386 INTERFACE -T${CMAKE_CURRENT_SOURC
 set_target_properties(softjoint_board_mps2_an386 PROPERTIES
   SOFTJOINT_LINKER_SCRIPTS "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld;${PROJECT_SOURCE_DIR}/firmware/common/softjoint_cortex_m_sections.ld")
 softjoint_project_warnings(softjoint_board_mps2_an386)
+
+# The joint's firmware for QEMU (JointApp on an SLCAN link, SysTick inner tick, PendSV MPC); see app_main.cpp.
+softjoint_add_firmware_image(NAME softjoint_mps2_an386 BOARD mps2_an386
+  SOURCES app_main.cpp mps2_port.cpp slcan_link.cpp
+  LIBS softjoint_fw_app softjoint_core softjoint_fw_common
+  STACK_BYTES 131072)  # JointController::configure needs more than the board's default 32 KiB (measured: see README)
