@@ -1,7 +1,7 @@
 # The CAN nodes of issue 5: the plant on the bus and the controller (core JointNode + linux HAL) as two
 # processes on SocketCAN (vcan0 system bus, vcan1 plant I/O bus). Host only.
 add_library(softjoint_nodes STATIC operator_frames.cpp controller_trace.cpp bus_endpoint.cpp latency_histogram.cpp
-                                   table1_summary.cpp exact_log.cpp)
+                                   table1_summary.cpp exact_log.cpp slcan_link.cpp)
 target_include_directories(softjoint_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(softjoint_nodes PUBLIC softjoint_experiments softjoint_closed_loop softjoint_hal_linux
                                              softjoint_metrics)
@@ -19,3 +19,9 @@ softjoint_project_warnings(softjoint_controller_node)
 add_executable(softjoint_bus_compare bus_compare_main.cpp)
 target_link_libraries(softjoint_bus_compare PRIVATE softjoint_nodes)
 softjoint_project_warnings(softjoint_bus_compare)
+
+# The processor-in-the-loop reference: the in-process run with the firmware's split MPC schedule (or the combined
+# one), as table1 summary JSON (tests/pil).
+add_executable(softjoint_pil_reference slcan_pil_reference_main.cpp)
+target_link_libraries(softjoint_pil_reference PRIVATE softjoint_nodes)
+softjoint_project_warnings(softjoint_pil_reference)

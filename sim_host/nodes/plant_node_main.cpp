@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "bus_endpoint.hpp"
+#include "slcan_link.hpp"
 #include "controller_trace.hpp"
 #include "exact_log.hpp"
 #include "operator_frames.hpp"
@@ -63,13 +64,14 @@ struct Options {
   double timeout_s = 10.0;
   bool operator_events = true;
   bool spin = false;
+  std::string slcan;  // lockstep over one SLCAN stream (tcp:HOST:PORT, the emulated board) instead of SocketCAN
   bool pace = false;  // lockstep, but never ahead of the wall clock (an external operator's timeouts are wall time)
 };
 
 int usage() {
   std::fprintf(stderr,
                "usage: softjoint_plant_node [--realtime] [--scenario NAME|idle] [--mode mpc4|mpc2|N] [--variant NAME]\n"
-               "  [--duration S] [--system IF] [--plant IF] [--node N] [--plant-file F] [--plant-set k=v]...\n"
+               "  [--duration S] [--system IF] [--plant IF] [--slcan tcp:HOST:PORT] [--node N] [--plant-file F] [--plant-set k=v]...\n"
                "  [--fault 'TYPE CH START_S DUR_S MAG']... [--seed N] [--out DIR] [--controller-trace FILE] [--exact-log FILE]\n"
                "  [--csv-decimation N] [--progress S] [--timeout S] [--no-operator] [--spin] [--pace]\n");
   return 2;
@@ -95,6 +97,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--duration" && next(&v)) o->duration_s = std::atof(v.c_str());
     else if (a == "--system" && next(&v)) o->system_if = v;
     else if (a == "--plant" && next(&v)) o->plant_if = v;
+    else if (a == "--slcan" && next(&v)) o->slcan = v;
     else if (a == "--node" && next(&v)) o->node = std::atoi(v.c_str());
     else if (a == "--plant-file" && next(&v)) o->plant_file = v;
     else if (a == "--plant-set" && next(&v)) o->plant_sets.push_back(v);
@@ -303,11 +306,16 @@ int main(int argc, char** argv) {
   hal::SocketCanBus system, plant_bus;
   hal::SocketCanOptions sys_opts;
   sys_opts.receive_own_frames = true;  // see bus_endpoint.hpp: the ordering guarantee
-  hal::CanStatus s = system.open(o.system_if.c_str(), sys_opts);
-  if (s == hal::CanStatus::kOk) s = plant_bus.open(o.plant_if.c_str());
+  hal::CanStatus s = o.slcan.empty() ? system.open(o.system_if.c_str(), sys_opts) : hal::CanStatus::kOk;
+  if (s == hal::CanStatus::kOk && o.slcan.empty()) s = plant_bus.open(o.plant_if.c_str());
   if (s != hal::CanStatus::kOk) {
     std::fprintf(stderr, "softjoint_plant_node: cannot open %s/%s: %s\n", o.system_if.c_str(), o.plant_if.c_str(),
                  hal::to_string(s));
+    return 1;
+  }
+  nodes::SlcanLink slcan;  // --slcan: both buses over one SLCAN stream (slcan_link.hpp); closed at exit
+  if (!o.slcan.empty() && (o.realtime || !slcan.connect(o.slcan, o.timeout_s, &error))) {
+    std::fprintf(stderr, "softjoint_plant_node: --slcan: %s\n", o.realtime ? "lockstep only" : error.c_str());
     return 1;
   }
 
@@ -320,7 +328,9 @@ int main(int argc, char** argv) {
       return 1;
     }
   } else {
-    nodes::BusControllerEndpoint bus(&system, &plant_bus, node, static_cast<int64_t>(o.timeout_s * 1e9));
+    hal::CanBus* system_bus = o.slcan.empty() ? static_cast<hal::CanBus*>(&system) : slcan.system_bus();
+    hal::CanBus* plant_io_bus = o.slcan.empty() ? static_cast<hal::CanBus*>(&plant_bus) : slcan.plant_bus();
+    nodes::BusControllerEndpoint bus(system_bus, plant_io_bus, node, static_cast<int64_t>(o.timeout_s * 1e9));
     bus.set_spin(o.spin);
     ProgressEndpoint progress(&bus, o.progress_s, sc.duration_s, o.variant, o.pace);
     if (!closed_loop::run_lockstep(sc, params, &progress, &log, &error)) {
