@@ -69,7 +69,7 @@ const std::vector<Field>& fields() {
       // MPC solver settings.
       SJ_I("mpc.max_iterations", mpc_settings.max_iterations, "iterations"),
       SJ_D("mpc.tolerance", mpc_settings.tolerance, "scaled", false),
-      SJ_D("mpc.regularization", mpc_settings.regularization, "relative", false),
+      SJ_D("mpc.dependent_pivot", mpc_settings.dependent_pivot, "relative", false),
       SJ_B("mpc.warm_start", mpc_settings.warm_start),
       // Pressure PID (both bladders).
       SJ_F("pid.kp_per_kPa", pid.kp_per_kPa, "1/kPa"),

@@ -28,11 +28,11 @@ struct GapStats {
   double worst_violation = 0.0;
 };
 
-template <typename S>
+template <typename S, typename Work = double>
 double solver_gap(const Problem& p, double exact_objective, GapStats* out) {
   MpcSettings s;
   s.max_iterations = kAccuracyCap;
-  MpcSolver<S, 20> solver;
+  MpcSolver<S, 20, Work> solver;
   EXPECT_EQ(solver.configure(p.model, p.weights, p.limits, s), ConfigStatus::kOk);
   Reference<S, 20> r;
   for (size_t k = 0; k < r.size(); ++k) {
@@ -57,22 +57,22 @@ double solver_gap(const Problem& p, double exact_objective, GapStats* out) {
 
 void summarize(const char* name, GapStats* g) {
   std::sort(g->gaps.begin(), g->gaps.end());
-  std::printf("%s: gap median %.3g max %.3g, worst solved %.3g, capped %d of %zu, worst violation %.3g kPa\n",
-              name, g->gaps[g->gaps.size() / 2], g->gaps.back(), g->worst_solved, g->capped, g->gaps.size(),
-              g->worst_violation);
+  std::printf("%s: gap median %.3g p95 %.3g max %.3g, worst solved %.3g, not solved %d of %zu, worst violation %.3g kPa\n",
+              name, g->gaps[g->gaps.size() / 2], g->gaps[g->gaps.size() * 95 / 100], g->gaps.back(), g->worst_solved,
+              g->capped, g->gaps.size(), g->worst_violation);
 }
 
 double median(const std::vector<double>& sorted) { return sorted[sorted.size() / 2]; }
 
-// One exact solve per instance, shared by the float and the double solver; dt alternates between 1/300 s and
-// 1 ms. Issue 3 asks for 1e-4 (median) and 1e-3 (every instance) in float32, 1e-6 in double. Every instance
-// the active-set method finishes meets it; about 5 % of the cold-started instances with tight angle limits
-// cycle (no anti-cycling rule yet) and end at the cap with feasible but suboptimal inputs. Those, and the few
-// instances on which the reference interior point method itself stalls, are counted and bounded here rather
-// than hidden; see the report.
+// One exact solve per instance, shared by the solvers: float with double internals (the host default), float32
+// throughout (the firmware's), double; dt alternates between 1/300 s and 1 ms. Issue 3 asks for 1e-4 (median)
+// and 1e-3 (every instance) in float32, 1e-6 in double. The dual method terminates, so no instance may end at
+// the (generous) cap. The few instances on which the reference interior point method itself stalls are counted
+// and bounded here rather than hidden.
 TEST(MpcAccuracy, MatchesTheExactSolverOn500RandomInstancesInFloatAndDouble) {
   std::mt19937 rng(1234u);
   GapStats f;
+  GapStats f32;
   GapStats d;
   int reference_stalled = 0;
   for (int i = 0; i < kInstances; ++i) {
@@ -89,19 +89,29 @@ TEST(MpcAccuracy, MatchesTheExactSolverOn500RandomInstancesInFloatAndDouble) {
     EXPECT_LE(exact.kkt.dual_infeasibility, 0.0) << "instance " << i;
     EXPECT_LE(exact.kkt.complementarity, 1e-8) << "instance " << i;
     EXPECT_GE(solver_gap<float>(p, exact.objective, &f), -1e-6) << "instance " << i;
+    EXPECT_GE((solver_gap<float, float>(p, exact.objective, &f32)), -1e-5) << "instance " << i;
     EXPECT_GE(solver_gap<double>(p, exact.objective, &d), -1e-7) << "instance " << i;
   }
-  summarize("float", &f);
+  summarize("float (double internals)", &f);
+  summarize("float32 throughout", &f32);
   summarize("double", &d);
   std::printf("reference stalled on %d of %d\n", reference_stalled, kInstances);
   EXPECT_LE(reference_stalled, kInstances / 50);
   EXPECT_LE(median(f.gaps), 1e-4);
   EXPECT_LE(f.worst_solved, 1e-3);
-  EXPECT_LE(f.capped, kInstances * 7 / 100);
+  EXPECT_EQ(f.capped, 0);
   EXPECT_LE(f.worst_violation, 1e-4);
+  // float32 throughout (the firmware's solver) meets the median, and 1e-3 on 95 % of the instances; cold starts
+  // whose unconstrained optimum lies hundreds of box widths away lose digits in the dual steps: measured, worst
+  // solved 2e-2 and 9 of 494 unsolved (cap or numerical trouble, inputs still feasible). Bounded, not hidden.
+  EXPECT_LE(median(f32.gaps), 1e-4);
+  EXPECT_LE(f32.gaps[f32.gaps.size() * 95 / 100], 1e-3);
+  EXPECT_LE(f32.worst_solved, 5e-2);
+  EXPECT_LE(f32.capped, kInstances * 2 / 100);
+  EXPECT_LE(f32.worst_violation, 1e-4);
   EXPECT_LE(median(d.gaps), 1e-6);
   EXPECT_LE(d.worst_solved, 1e-6);
-  EXPECT_LE(d.capped, kInstances * 7 / 100);
+  EXPECT_EQ(d.capped, 0);
   EXPECT_LE(d.worst_violation, 1e-9);
 }
 
@@ -111,20 +121,29 @@ TEST(MpcAccuracy, ClosedLoopTrackingMatchesTheExactSolver) {
   const double dt = 1.0 / 300.0;
   const double seconds_per_step = 0.25;
   const auto m = mpc_test::scenario_model(dt);
+  // The same loop with the solver under test; returns the IAE and counts the solves that did not finish.
+  auto run_with = [&](auto& solver, int* not_solved) {
+    using S = float;
+    return mpc_test::run_closed_loop(
+        dt, seconds_per_step,
+        [&](const model::StateVector<double>& x, const model::InputVector<double>& u, double goal) {
+          const auto t = mpc_test::pressure_targets(goal, mpc_test::kStiffnessPressure_kPa);
+          const auto& sol = solver.solve(x.cast<S>(), u.cast<S>(),
+                                         constant_reference<S, 20>(static_cast<S>(t.theta_goal_rad),
+                                                                   static_cast<S>(t.pressure_target0_kPa),
+                                                                   static_cast<S>(t.pressure_target1_kPa)));
+          *not_solved += sol.status != SolveStatus::kSolved;
+          return model::InputVector<double>(sol.first_input.template cast<double>());
+        });
+  };
   MpcSolver<float, 20> solver;
+  MpcSolver<float, 20, float> solver32;
   ASSERT_EQ(solver.configure(m, MpcWeights{}, MpcLimits{}, MpcSettings{}), ConfigStatus::kOk);
+  ASSERT_EQ(solver32.configure(m, MpcWeights{}, MpcLimits{}, MpcSettings{}), ConfigStatus::kOk);
   int not_solved = 0;
-  const double iae = mpc_test::run_closed_loop(
-      dt, seconds_per_step,
-      [&](const model::StateVector<double>& x, const model::InputVector<double>& u, double goal) {
-        const auto t = mpc_test::pressure_targets(goal, mpc_test::kStiffnessPressure_kPa);
-        const auto& sol = solver.solve(x.cast<float>(), u.cast<float>(),
-                                       constant_reference<float, 20>(static_cast<float>(t.theta_goal_rad),
-                                                                     static_cast<float>(t.pressure_target0_kPa),
-                                                                     static_cast<float>(t.pressure_target1_kPa)));
-        not_solved += sol.status != SolveStatus::kSolved;
-        return model::InputVector<double>(sol.first_input.cast<double>());
-      });
+  int not_solved32 = 0;
+  const double iae = run_with(solver, &not_solved);
+  const double iae32 = run_with(solver32, &not_solved32);
   const double iae_exact = mpc_test::run_closed_loop(
       dt, seconds_per_step,
       [&](const model::StateVector<double>& x, const model::InputVector<double>& u, double goal) {
@@ -136,12 +155,15 @@ TEST(MpcAccuracy, ClosedLoopTrackingMatchesTheExactSolver) {
         return model::InputVector<double>(mpc_test::solve_reference(p).inputs.col(0));
       });
   EXPECT_GT(iae_exact, 0.01);  // the steps do produce tracking error
-  std::printf("closed loop IAE %.6f rad s, exact %.6f, ratio %.6f, %d solves at the cap\n", iae, iae_exact,
-              iae / iae_exact, not_solved);
+  std::printf("closed loop IAE %.6f rad s (float32 throughout %.6f), exact %.6f, ratio %.6f (%.6f), "
+              "%d (%d) solves at the cap\n", iae, iae32, iae_exact, iae / iae_exact, iae32 / iae_exact, not_solved,
+              not_solved32);
   EXPECT_NEAR(iae / iae_exact, 1.0, 0.005);
-  // The default cap (25) is reached only in the first few samples after each goal step (measured: 48 of 675
-  // with these short steps; the inputs are then feasible but not yet optimal, and the tracking is unaffected).
+  EXPECT_NEAR(iae32 / iae_exact, 1.0, 0.005);
+  // The default cap (25) is reached only in the first few samples after each goal step (the inputs are then
+  // feasible but not yet optimal, and the tracking is unaffected).
   EXPECT_LT(not_solved, mpc_test::scenario_samples(dt, seconds_per_step) / 10);
+  EXPECT_LT(not_solved32, mpc_test::scenario_samples(dt, seconds_per_step) / 10);
 }
 
 }  // namespace

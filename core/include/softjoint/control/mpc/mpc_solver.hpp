@@ -1,42 +1,44 @@
 #pragma once
-// The joint MPC solver: the condensed QP in the 2T inputs, solved exactly by a dual active-set method
-// (primal-dual active set / semismooth Newton on the dual) over precomputed factorizations, warm-started from
-// the previous solution's active set shifted by one stage, in fixed memory.
+// The joint MPC solver: the condensed QP in the 2T inputs, solved exactly by the Goldfarb-Idnani dual active-set
+// method with the factor of the active set updated in place, warm-started from the previous solution's active
+// set shifted by one stage, in fixed memory (about 15 KB for float, T = 20; no W matrix is stored).
 //
 // Why this shape (measured; see benchmarks/ and the report in README):
 // - Condensed: 2 inputs x T stages leaves 2T = 40 variables. The constraint rows A = [I; D; G] stack the input
 //   box, the first differences D (the rate limit, which couples consecutive inputs) and the input-to-angle map
-//   G. H^-1 and W = A H^-1 A' are computed once at configure time, so a solve is: the gradient by an O(T)
-//   adjoint recursion, the unconstrained minimizer u_free = -H^-1 q, then active-set iterations that each
-//   factorize only W restricted to the active rows (no active rows: no factorization at all, the common case
-//   in steady state). An ADMM on the same splitting was tried first and abandoned: the Hessian's eigenvalues
+//   G (lower block-Toeplitz: T numbers per input describe it). configure() stores H^-1 (packed), M = G H^-1 and
+//   N = G H^-1 G' (packed); any entry of the dual matrix W = A H^-1 A' is then one or a few table reads, so the
+//   100 x 100 W is never formed. A solve is: the gradient by an O(T) adjoint recursion, u_free = -H^-1 q,
+//   then dual steps, each a triangular solve with the Cholesky factor of W restricted to the active rows, which
+//   grows by one row per added constraint and shrinks by Givens rotations when one leaves (O(n^2) per step, no
+//   refactorization). An ADMM on the same splitting was tried first and abandoned: the Hessian's eigenvalues
 //   span 3e4 (the inputs of the last stages barely matter within 67 ms), and ADMM needed hundreds of iterations
 //   warm-started, thousands cold, for 1e-3 in the objective.
-// - Exact: when the active set repeats, the KKT conditions hold up to the linear solve; the soft angle rows
-//   have multipliers bounded by the L1 penalty (rows beyond the penalty are "saturated": fixed multiplier,
-//   violated limit), which is exactly the exact-penalty formulation without slack variables.
+// - Exact: the soft angle rows are the exact L1 penalty in dual form, multipliers in [0, penalty]; rows at the
+//   penalty are "saturated" (fixed multiplier, limit violated). Both bounds of the multipliers are handled by
+//   the same monotone dual steps (a saturated row that stops being violated is lowered from the penalty), so
+//   the method terminates: every full step raises the dual objective.
 // - Scaled: pressures in units of (P_max - P_min)/2 and the cost divided by the largest Hessian diagonal. In
 //   kPa the Hessian spans Q ~ 5e3 / rad^2 against S ~ 0.05 / kPa^2 (five decades); scaled, its diagonal is
-//   within two decades and float32 reaches the accuracy of the tests.
+//   within two decades.
 // - Hard guarantee at any iteration count: the final inputs are projected onto {box} x {rate} by sequential
 //   clamping of each stage into [max(P_min, u[k-1] - dP), min(P_max, u[k-1] + dP)], which is never empty once
 //   u[-1] lies within dP of the box. A P_D[-1] further outside is first clamped to [P_min - dP, P_max + dP]:
 //   the pressure box then wins over the rate limit for the first step, and the solution says so.
 //
 // Usage:
-//   MpcSolver<float, 20> mpc;   // ~60 KB for float, T = 20 (W dominates); keep it static, not on a task stack
+//   MpcSolver<float, 20, float> mpc;   // keep it static, not on a task stack
 //   if (mpc.configure(discrete_model, weights, limits, settings) != ConfigStatus::kOk) ...
 //   const auto& sol = mpc.solve(x0, last_applied_input, constant_reference<float, 20>(goal, pt0, pt1));
 //   apply(sol.first_input);
 
-#include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <type_traits>
 
-#include "softjoint/control/mpc/condensed_qp.hpp"
+#include "softjoint/control/mpc/condensed_qp.hpp"  // stage_state_weight()
 #include "softjoint/control/mpc/mpc_types.hpp"
 #include "softjoint/model/joint_model.hpp"
 
@@ -47,9 +49,10 @@ constexpr double default_tolerance() {
   return sizeof(Scalar) >= sizeof(double) ? 1e-9 : 1e-4;
 }
 inline constexpr int kRefinementPasses = 2;
+inline constexpr int kRefineEverySteps = 10;
 template <typename Scalar>
-constexpr double default_regularization() {
-  return sizeof(Scalar) >= sizeof(double) ? 1e-12 : 1e-7;
+constexpr double default_dependent_pivot() {
+  return sizeof(Scalar) >= sizeof(double) ? 1e-12 : 1e-6;
 }
 
 // Everything in one scalar type. Use MpcSolver below unless you know the precision suffices (see there).
@@ -61,13 +64,15 @@ class MpcSolverCore {
   static constexpr int kNu = model::kInputs;
   static constexpr int kN = kNu * T;          // decision variables (scaled inputs)
   static constexpr int kRows = 2 * kN + T;    // box rows, rate rows, angle rows
+  static constexpr int kPacked = kN * (kN + 1) / 2;
   using Vec = Eigen::Matrix<Scalar, kN, 1>;
   using RowVec = Eigen::Matrix<Scalar, kRows, 1>;
   using Solution = MpcSolution<Scalar, T>;
 
-  // Validates everything, condenses the problem and precomputes H^-1 and W (in double). Not real-time: call it
-  // at start-up and when the model, weights, limits or dt change. On failure the solver stays (or becomes)
-  // unconfigured and solve() holds the previous input.
+  // Validates everything, condenses the problem and precomputes H^-1, G H^-1 and G H^-1 G' in place, in Scalar.
+  // Not real-time: call it at start-up and when the model, weights, limits or dt change. Needs about 2 KB of
+  // stack (the impulse responses in double). On failure the solver stays (or becomes) unconfigured and solve()
+  // holds the previous input.
   ConfigStatus configure(const model::DiscreteModel<double>& m, const MpcWeights& w, const MpcLimits& l,
                          const MpcSettings& s) {
     configured_ = false;
@@ -75,54 +80,74 @@ class MpcSolverCore {
     const ConfigStatus status = validate(m, w, l, s);
     if (status != ConfigStatus::kOk) return status;
 
-    CondensedQp<T> qp;
-    build_condensed_qp<T>(m, w, &qp);
+    // Impulse responses Ad^i Bd, i = 0..T-1: the effect of u[j] on x[j + 1 + i].
+    std::array<Eigen::Matrix<double, kNx, kNu>, T> impulse;
+    impulse[0] = m.Bd;
+    for (size_t i = 1; i < impulse.size(); ++i) impulse[i] = m.Ad * impulse[i - 1];
+    for (int k = 1; k <= T; ++k) stage_weight_.col(k - 1) = stage_state_weight(w, k, T).template cast<Scalar>();
     const double ps = 0.5 * (l.pressure_max_kPa - l.pressure_min_kPa);
+    // Hessian entry (i, j) in kPa, i = kNu a + ci, j = kNu b + cj: 2 sum_{k > max(a, b)} g_{k-1-a}' Q_k g_{k-1-b}
+    // plus the input-rate term 2 W_du D'D (D the first differences, u[-1] fixed: its part is linear, per solve).
+    auto hessian_entry = [&](int i, int j) {
+      const int a = i / kNu, b = j / kNu;
+      double h = 0.0;
+      for (int k = (a > b ? a : b) + 1; k <= T; ++k) {
+        const model::StateVector<double> q = stage_state_weight(w, k, T);
+        const auto gi = impulse[static_cast<size_t>(k - 1 - a)].col(i % kNu);
+        const auto gj = impulse[static_cast<size_t>(k - 1 - b)].col(j % kNu);
+        h += 2.0 * gi.dot(q.asDiagonal() * gj);
+      }
+      const double c = 2.0 * w.input_rate_per_kPa2;
+      if (c > 0.0) {
+        if (i == j) h += (a + 1 < T) ? 2.0 * c : c;
+        if (i - j == kNu || j - i == kNu) h -= c;
+      }
+      return h;
+    };
     // Scaled Hessian: u = ps u_s, cost / c with c the largest diagonal.
-    double c = (qp.hessian.diagonal() * (ps * ps)).maxCoeff();
-    if (!(c > 0.0) || !std::isfinite(c)) c = 1.0;
-    const Eigen::Matrix<double, kN, kN> hessian = qp.hessian * (ps * ps / c);
-    const Eigen::Matrix<double, T, kN> angle_map = qp.angle_map * ps;
-    const Eigen::LLT<Eigen::Matrix<double, kN, kN>> llt(hessian);
-    if (llt.info() != Eigen::Success) return ConfigStatus::kSingularSystem;
-    const Eigen::Matrix<double, kN, kN> inverse = llt.solve(Eigen::Matrix<double, kN, kN>::Identity());
-    if (!inverse.allFinite()) return ConfigStatus::kSingularSystem;
-
-    hessian_inverse_ = inverse.template cast<Scalar>();
-    angle_map_ = angle_map.template cast<Scalar>();
-    // W = A H^-1 A', column by column: W e_j = A (H^-1 A' e_j). Built in double, stored in Scalar.
-    {
-      Eigen::Matrix<double, kRows, 1> unit;
-      Eigen::Matrix<double, kN, 1> at_unit;
-      Eigen::Matrix<double, kN, 1> hinv_at;
-      for (int j = 0; j < kRows; ++j) {
-        unit.setZero();
-        unit(j) = 1.0;
-        at_unit = unit.template head<kN>();
-        const auto rate = unit.template segment<kN>(kN);
-        at_unit.template head<kN - kNu>() += rate.template head<kN - kNu>() - rate.template tail<kN - kNu>();
-        at_unit.template tail<kNu>() += rate.template tail<kNu>();
-        at_unit += angle_map.transpose() * unit.template tail<T>();
-        hinv_at = inverse * at_unit;
-        Eigen::Matrix<double, kRows, 1> col;
-        col.template head<kN>() = hinv_at;
-        col.template segment<kNu>(kN) = hinv_at.template head<kNu>();
-        col.template segment<kN - kNu>(kN + kNu) = hinv_at.template tail<kN - kNu>() - hinv_at.template head<kN - kNu>();
-        col.template tail<T>() = angle_map * hinv_at;
-        w_columns_[static_cast<size_t>(j)] = col.template cast<Scalar>();
+    double c = 0.0;
+    for (int i = 0; i < kN; ++i) c = std::fmax(c, hessian_entry(i, i) * ps * ps);
+    if (!(c > 0.0) || !std::isfinite(c)) return ConfigStatus::kSingularSystem;
+    for (int i = 0; i < kN; ++i) {
+      for (int j = 0; j <= i; ++j) hinv_[packed(i, j)] = static_cast<Scalar>(hessian_entry(i, j) * ps * ps / c);
+    }
+    if (!invert_packed_in_place()) return ConfigStatus::kSingularSystem;
+    // The angle rows: theta[k] = theta_free[k] + sum_{j <= k} g_{k-j} u[j] (Toeplitz), scaled inputs.
+    for (int i = 0; i < T; ++i) {
+      for (int ci = 0; ci < kNu; ++ci) {
+        angle_impulse_[ix(kNu * i + ci)] = static_cast<Scalar>(impulse[ix(i)](model::kTheta, ci) * ps);
       }
     }
+    // M = G H^-1 (row k: H^-1 times row k of G) and N = G H^-1 G'.
+    for (int k = 0; k < T; ++k) {
+      for (int q = 0; q < kN; ++q) {
+        Scalar v = Scalar(0);
+        for (int col = 0; col < kNu * (k + 1); ++col) v += angle_entry(k, col) * hinv(col, q);
+        angle_hinv_[ix(k * kN + q)] = v;
+      }
+    }
+    for (int k1 = 0; k1 < T; ++k1) {
+      for (int k2 = 0; k2 <= k1; ++k2) {
+        Scalar v = Scalar(0);
+        for (int col = 0; col < kNu * (k2 + 1); ++col) v += angle_hinv_[ix(k1 * kN + col)] * angle_entry(k2, col);
+        angle_gram_[ix(k1 * (k1 + 1) / 2 + k2)] = v;
+      }
+    }
+    bool finite = true;
+    for (const Scalar v : hinv_) finite = finite && std::isfinite(v);
+    for (const Scalar v : angle_hinv_) finite = finite && std::isfinite(v);
+    if (!finite) return ConfigStatus::kSingularSystem;
+
     ad_ = m.Ad.template cast<Scalar>();
     bd_ = m.Bd.template cast<Scalar>();
-    for (int k = 1; k <= T; ++k) stage_weight_.col(k - 1) = stage_state_weight(w, k, T).template cast<Scalar>();
     pressure_scale_ = static_cast<Scalar>(ps);
     gradient_scale_ = static_cast<Scalar>(ps / c);  // d(cost/c)/d(u_s) = (ps / c) d(cost)/d(u)
     penalty_ = static_cast<Scalar>(w.angle_violation_per_rad);
     penalty_scaled_ = static_cast<Scalar>(w.angle_violation_per_rad / c);
     input_rate_weight_ = static_cast<Scalar>(w.input_rate_per_kPa2);
     tolerance_ = static_cast<Scalar>(s.tolerance > 0.0 ? s.tolerance : default_tolerance<Scalar>());
-    regularization_ = static_cast<Scalar>(s.regularization > 0.0 ? s.regularization
-                                                                 : default_regularization<Scalar>());
+    dependent_pivot_ = static_cast<Scalar>(s.dependent_pivot > 0.0 ? s.dependent_pivot
+                                                                   : default_dependent_pivot<Scalar>());
     max_iterations_ = s.max_iterations;
     warm_start_enabled_ = s.warm_start;
     p_min_ = static_cast<Scalar>(l.pressure_min_kPa);
@@ -144,9 +169,9 @@ class MpcSolverCore {
     solution_.dual_residual = Scalar(0);
     const model::InputVector<Scalar> u_prev = effective_previous_input(previous_input);
     for (int k = 0; k < T; ++k) {
-      reference_(0, k) = reference[static_cast<size_t>(k)].theta_goal_rad;
-      reference_(1, k) = reference[static_cast<size_t>(k)].pressure_target0_kPa;
-      reference_(2, k) = reference[static_cast<size_t>(k)].pressure_target1_kPa;
+      reference_(0, k) = reference[ix(k)].theta_goal_rad;
+      reference_(1, k) = reference[ix(k)].pressure_target0_kPa;
+      reference_(2, k) = reference[ix(k)].pressure_target1_kPa;
     }
     if (!configured_) return hold(x0, u_prev, SolveStatus::kNotConfigured);
     if (!x0.allFinite() || !previous_input.allFinite() || !reference_.allFinite()) {
@@ -157,12 +182,13 @@ class MpcSolverCore {
     SolveStatus status = SolveStatus::kSolved;
     if (has_warm_start_ && warm_start_enabled_) {
       shift_active_set();
-      if (!make_dual_feasible()) status = SolveStatus::kNumericalTrouble;
+      if (!solve_equality_set()) status = SolveStatus::kNumericalTrouble;
     } else {
       role_.fill(kRoleFree);
       n_active_ = 0;
       y_.setZero();
-      a_ = a_free_;
+      u_ = u_free_;
+      multiply_a(u_, &a_);
     }
     if (status != SolveStatus::kNumericalTrouble) status = iterate();
     if (status == SolveStatus::kNumericalTrouble) {
@@ -170,9 +196,6 @@ class MpcSolverCore {
       return hold(x0, u_prev, status);
     }
     has_warm_start_ = true;
-    // u = u_free - H^-1 A' y
-    multiply_a_transpose(y_, &work_);
-    u_ = u_free_ - hessian_inverse_ * work_;
     finish(x0, u_prev, pressure_scale_ * u_, status);
     return solution_;
   }
@@ -187,8 +210,58 @@ class MpcSolverCore {
 
  private:
   // Roles of the constraint rows in the dual active set. Soft (angle) rows can also be saturated: the limit
-  // is violated and the multiplier sits at the L1 penalty.
+  // is violated (or just met) and the multiplier sits at the L1 penalty.
   enum : signed char { kRoleFree = 0, kRoleActive = 1, kRoleSaturated = 2 };
+
+  static size_t ix(int i) { return static_cast<size_t>(i); }
+  static size_t packed(int r, int c) { return static_cast<size_t>(r * (r + 1) / 2 + c); }  // r >= c
+  static bool is_soft(int row) { return row >= 2 * kN; }
+
+  Scalar hinv(int r, int c) const { return r >= c ? hinv_[packed(r, c)] : hinv_[packed(c, r)]; }
+  // G(k, col): the effect of scaled input col on theta at stage k + 1 (zero for inputs after stage k).
+  Scalar angle_entry(int k, int col) const {
+    const int lag = kNu * k - (col - col % kNu);
+    return lag < 0 ? Scalar(0) : angle_impulse_[ix(lag + col % kNu)];
+  }
+  Scalar angle_gram(int k1, int k2) const {
+    return k1 >= k2 ? angle_gram_[ix(k1 * (k1 + 1) / 2 + k2)] : angle_gram_[ix(k2 * (k2 + 1) / 2 + k1)];
+  }
+
+  // Cholesky factor of the packed matrix in hinv_, then its inverse, both in place (Scalar precision). The
+  // inverse H^-1 = L^-T L^-1 is written row by row from the top, each row's diagonal last: row r of the result
+  // reads only rows >= r of L^-1 and its own diagonal, which are still intact at that point.
+  bool invert_packed_in_place() {
+    for (int j = 0; j < kN; ++j) {
+      Scalar d = hinv_[packed(j, j)];
+      for (int k = 0; k < j; ++k) d -= hinv_[packed(j, k)] * hinv_[packed(j, k)];
+      if (!(d > Scalar(0))) return false;
+      const Scalar root = std::sqrt(d);
+      hinv_[packed(j, j)] = root;
+      for (int i = j + 1; i < kN; ++i) {
+        Scalar v = hinv_[packed(i, j)];
+        for (int k = 0; k < j; ++k) v -= hinv_[packed(i, k)] * hinv_[packed(j, k)];
+        hinv_[packed(i, j)] = v / root;
+      }
+    }
+    // L^-1 by columns; element (i, j) needs L(i, k >= j) (columns not processed yet) and L^-1(k < i, j).
+    for (int j = 0; j < kN; ++j) {
+      const Scalar djj = Scalar(1) / hinv_[packed(j, j)];
+      hinv_[packed(j, j)] = djj;
+      for (int i = j + 1; i < kN; ++i) {
+        Scalar v = hinv_[packed(i, j)] * djj;
+        for (int k = j + 1; k < i; ++k) v += hinv_[packed(i, k)] * hinv_[packed(k, j)];
+        hinv_[packed(i, j)] = -v / hinv_[packed(i, i)];
+      }
+    }
+    for (int r = 0; r < kN; ++r) {
+      for (int c = 0; c <= r; ++c) {
+        Scalar v = Scalar(0);
+        for (int k = r; k < kN; ++k) v += hinv_[packed(k, r)] * hinv_[packed(k, c)];
+        hinv_[packed(r, c)] = v;
+      }
+    }
+    return true;
+  }
 
   // P_D[-1] clamped to [P_min - dP, P_max + dP], the set from which the box can be reached in one step.
   model::InputVector<Scalar> effective_previous_input(const model::InputVector<Scalar>& p) {
@@ -213,6 +286,8 @@ class MpcSolverCore {
   // Per-solve data: the free response (inputs zero), the gradient by the adjoint recursion, the bounds and the
   // unconstrained minimizer.
   void prepare(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& u_prev) {
+    x0_ = x0;
+    u_prev_ = u_prev;
     model::StateVector<Scalar> x = x0;
     for (int k = 0; k < T; ++k) {
       x = ad_ * x;
@@ -241,8 +316,13 @@ class MpcSolverCore {
     upper_.template segment<kNu>(kN) += u_prev * inv_ps;
     lower_.template tail<T>() = Eigen::Matrix<Scalar, T, 1>::Constant(theta_min_) - theta_free_;
     upper_.template tail<T>() = Eigen::Matrix<Scalar, T, 1>::Constant(theta_max_) - theta_free_;
-    u_free_.noalias() = -(hessian_inverse_ * gradient_);
-    multiply_a(u_free_, &a_free_);
+    // u_free = -H^-1 gradient (packed symmetric product).
+    for (int r = 0; r < kN; ++r) {
+      Scalar v = Scalar(0);
+      for (int c = 0; c <= r; ++c) v += hinv_[packed(r, c)] * gradient_(c);
+      for (int c = r + 1; c < kN; ++c) v += hinv_[packed(c, r)] * gradient_(c);
+      u_free_(r) = -v;
+    }
   }
 
   // The previous active set (roles, sides and saturated multipliers), one stage later; the last stage repeats
@@ -270,22 +350,51 @@ class MpcSolverCore {
     auto d = out->template segment<kN>(kN);
     d.template head<kNu>() = v.template head<kNu>();
     d.template tail<kN - kNu>() = v.template tail<kN - kNu>() - v.template head<kN - kNu>();
-    out->template tail<T>().noalias() = angle_map_ * v;
+    for (int k = 0; k < T; ++k) {
+      Scalar theta = Scalar(0);
+      for (int col = 0; col < kNu * (k + 1); ++col) theta += angle_entry(k, col) * v(col);
+      (*out)(2 * kN + k) = theta;
+    }
   }
 
-  // out = A' w
-  void multiply_a_transpose(const RowVec& w, Vec* out) const {
-    const auto rate = w.template segment<kN>(kN);
-    *out = w.template head<kN>();
-    out->template head<kN - kNu>() += rate.template head<kN - kNu>() - rate.template tail<kN - kNu>();
-    out->template tail<kNu>() += rate.template tail<kNu>();
-    out->noalias() += angle_map_.transpose() * w.template tail<T>();
+  // Element p of h_j = H^-1 a_j (a_j' the constraint row j): the change of the scaled inputs per unit of -y_j.
+  Scalar h_entry(int j, int p) const {
+    if (j < kN) return hinv(p, j);
+    if (j < 2 * kN) {
+      const int q = j - kN;
+      return q >= kNu ? hinv(p, q) - hinv(p, q - kNu) : hinv(p, q);
+    }
+    return angle_hinv_[ix((j - 2 * kN) * kN + p)];
   }
-
-  static bool is_soft(int row) { return row >= 2 * kN; }
-  static size_t ix(int i) { return static_cast<size_t>(i); }
+  // W(i, j) = a_i' H^-1 a_j from the tables, O(1).
+  Scalar w_entry(int i, int j) const {
+    if (is_soft(i) && is_soft(j)) return angle_gram(i - 2 * kN, j - 2 * kN);
+    if (is_soft(i)) return w_entry(j, i);
+    if (i < kN) return h_entry(j, i);
+    const int p = i - kN;
+    return p >= kNu ? h_entry(j, p) - h_entry(j, p - kNu) : h_entry(j, p);
+  }
+  // v += coef h_j
+  void add_h(int j, Scalar coef, Vec* v) const {
+    auto add_column = [&](int q, Scalar f) {
+      for (int p = 0; p < q; ++p) (*v)(p) += f * hinv_[packed(q, p)];
+      for (int p = q; p < kN; ++p) (*v)(p) += f * hinv_[packed(p, q)];
+    };
+    if (j < kN) {
+      add_column(j, coef);
+    } else if (j < 2 * kN) {
+      const int q = j - kN;
+      add_column(q, coef);
+      if (q >= kNu) add_column(q - kNu, -coef);
+    } else {
+      const Scalar* row = &angle_hinv_[ix((j - 2 * kN) * kN)];
+      for (int p = 0; p < kN; ++p) (*v)(p) += coef * row[p];
+    }
+  }
 
   Scalar bound(int i, signed char side) const { return side > 0 ? upper_(i) : lower_(i); }
+  // s_i (a_i - b_i) on the row's recorded side: > 0 violated, 0 on the bound, < 0 inside.
+  Scalar signed_gap(int i) const { return Scalar(side_[ix(i)]) * (a_(i) - bound(i, side_[ix(i)])); }
   // Violation of row i on its worse side (> 0: violated), and that side.
   Scalar violation(int i, signed char* side) const {
     const Scalar over = a_(i) - upper_(i);
@@ -293,238 +402,314 @@ class MpcSolverCore {
     *side = static_cast<signed char>(over >= under ? 1 : -1);
     return over >= under ? over : under;
   }
-  // a -= W e_i * dy
-  void move_dual(int i, Scalar dy) {
-    y_(i) += dy;
-    a_ -= dy * w_columns_[ix(i)];
+  // W~(i, j) = s_i s_j W(i, j): the matrix of the equality set with the sides applied.
+  Scalar signed_w(int i, int j, signed char sj) const { return Scalar(side_[ix(i)] * sj) * w_entry(i, j); }
+
+  // u = u_free - H^-1 A' y and a = A u, from scratch.
+  void primal_from_dual() {
+    u_ = u_free_;
+    for (int i = 0; i < kRows; ++i) {
+      if (y_(i) != Scalar(0)) add_h(i, -y_(i), &u_);
+    }
+    multiply_a(u_, &a_);
   }
 
-  // Loads W_EE (signs applied) of the current equality set E into kkt_ (lower triangle).
-  void load_active_matrix() {
+  // --- The factor L L' = W~_EE of the equality set, packed by rows, kept up to date as rows enter and leave.
+  Scalar& l_at(int r, int c) { return factor_[packed(r, c)]; }
+  // z = L^-1 (W~_E,target) for a candidate row with side s; returns W~_pp - z'z (the Schur complement).
+  Scalar forward_column(int target, signed char s) {
     for (int r = 0; r < n_active_; ++r) {
       const int i = active_[ix(r)];
-      for (int c = 0; c <= r; ++c) {
-        const int j = active_[ix(c)];
-        kkt_[ix(r * kRows + c)] = Scalar(side_[ix(i)] * side_[ix(j)]) * w_columns_[ix(j)](i);
+      Scalar v = signed_w(i, target, s);
+      for (int k = 0; k < r; ++k) v -= l_at(r, k) * z_[ix(k)];
+      z_[ix(r)] = v / l_at(r, r);
+    }
+    Scalar schur = w_entry(target, target);
+    for (int r = 0; r < n_active_; ++r) schur -= z_[ix(r)] * z_[ix(r)];
+    return schur;
+  }
+  // x = L^-T x, in place on the first n_active_ entries of *x.
+  void backward(std::array<Scalar, kN>* x) {
+    for (int r = n_active_ - 1; r >= 0; --r) {
+      Scalar v = (*x)[ix(r)];
+      for (int k = r + 1; k < n_active_; ++k) v -= l_at(k, r) * (*x)[ix(k)];
+      (*x)[ix(r)] = v / l_at(r, r);
+    }
+  }
+  void forward(std::array<Scalar, kN>* x) {
+    for (int r = 0; r < n_active_; ++r) {
+      Scalar v = (*x)[ix(r)];
+      for (int k = 0; k < r; ++k) v -= l_at(r, k) * (*x)[ix(k)];
+      (*x)[ix(r)] = v / l_at(r, r);
+    }
+  }
+  // A row whose Schur complement is below dependent_pivot_ of its diagonal depends (numerically) on the set.
+  bool independent(int target, Scalar schur) const {
+    return n_active_ < kN && schur > dependent_pivot_ * w_entry(target, target);
+  }
+  // Appends `row` with the z_ and Schur complement just computed by forward_column().
+  void append_row(int row, Scalar schur) {
+    for (int k = 0; k < n_active_; ++k) l_at(n_active_, k) = z_[ix(k)];
+    l_at(n_active_, n_active_) = std::sqrt(schur);
+    active_[ix(n_active_++)] = row;
+    role_[ix(row)] = kRoleActive;
+  }
+  // Removes entry r of the equality set: the rows below move up one and Givens rotations on columns (k, k+1)
+  // restore the triangle (the factor of the set without that row), O(n^2).
+  void remove_row(int r) {
+    for (int k = r; k + 1 < n_active_; ++k) {
+      // Row k + 1 (old numbering) carries the extra entry at column k + 1; rotate it into column k.
+      const Scalar a = l_at(k + 1, k);
+      const Scalar b = l_at(k + 1, k + 1);
+      const Scalar norm = std::sqrt(a * a + b * b);
+      const Scalar cs = a / norm;
+      const Scalar sn = b / norm;
+      for (int i = k + 1; i < n_active_; ++i) {
+        const Scalar x = l_at(i, k);
+        const Scalar z = l_at(i, k + 1);
+        l_at(i, k) = cs * x + sn * z;
+        l_at(i, k + 1) = -sn * x + cs * z;
+      }
+    }
+    // Old row i (> r) now lives in columns 0..i-1: it becomes row i - 1.
+    for (int i = r + 1; i < n_active_; ++i) {
+      for (int c = 0; c < i; ++c) l_at(i - 1, c) = l_at(i, c);
+      active_[ix(i - 1)] = active_[ix(i)];
+    }
+    --n_active_;  // the new diagonals are the rotations' norms: positive
+  }
+  // Re-factors the equality set from scratch in its order, freeing rows that depend on the earlier ones.
+  void refactor() {
+    const int n = n_active_;
+    n_active_ = 0;
+    for (int r = 0; r < n; ++r) {
+      const int row = active_[ix(r)];
+      const Scalar schur = forward_column(row, side_[ix(row)]);
+      if (independent(row, schur)) {
+        append_row(row, schur);
+      } else {
+        role_[ix(row)] = kRoleFree;
+        y_(row) = Scalar(0);
       }
     }
   }
 
   // Multipliers of the equality set E from scratch (a_E = b_E), given the saturated rows; drops rows whose
-  // multiplier comes out with the wrong sign (most negative first) or saturates soft rows beyond the penalty,
-  // until the set is dual feasible. Used for the warm start and after un-saturating a row.
-  bool make_dual_feasible() {
+  // multiplier comes out with the wrong sign (most negative first) and saturates soft rows beyond the penalty,
+  // until the set is dual feasible. The warm start (the shifted set of the previous solve) goes through here.
+  bool solve_equality_set() {
+    for (int i = 0; i < kRows; ++i) {
+      if (role_[ix(i)] != kRoleSaturated) y_(i) = Scalar(0);
+    }
+    refactor();
     for (int guard = 0; guard <= kRows; ++guard) {
-      // a = a_free - W y over saturated rows only.
-      a_ = a_free_;
-      for (int i = 0; i < kRows; ++i) {
-        if (role_[ix(i)] != kRoleSaturated) y_(i) = Scalar(0);
-        if (y_(i) != Scalar(0)) a_ -= y_(i) * w_columns_[ix(i)];
-      }
+      primal_from_dual();
       if (n_active_ == 0) return a_.allFinite();
-      load_active_matrix();
-      for (int r = 0; r < n_active_; ++r) {
-        const int i = active_[ix(r)];
-        rhs_[ix(r)] = Scalar(side_[ix(i)]) * (a_(i) - bound(i, side_[ix(i)]));
-      }
-      if (!cholesky_solve(n_active_, Scalar(0))) return false;
+      for (int r = 0; r < n_active_; ++r) z_[ix(r)] = signed_gap(active_[ix(r)]);
+      forward(&z_);
+      backward(&z_);
       int worst = -1;
       Scalar worst_value = Scalar(0);
+      bool saturated = false;
       for (int r = 0; r < n_active_; ++r) {
-        const Scalar mu = dropped_[ix(r)] ? Scalar(-1) : rhs_[ix(r)];
-        if (mu < worst_value) {
-          worst_value = mu;
+        if (!std::isfinite(z_[ix(r)])) return false;
+        if (z_[ix(r)] < worst_value) {
+          worst_value = z_[ix(r)];
           worst = r;
         }
       }
-      if (worst < 0) {
-        bool saturated = false;
-        for (int r = 0; r < n_active_; ++r) {
-          const int i = active_[ix(r)];
-          if (is_soft(i) && rhs_[ix(r)] > penalty_scaled_) {
-            role_[ix(i)] = kRoleSaturated;
-            y_(i) = Scalar(side_[ix(i)]) * penalty_scaled_;
-            saturated = true;
-          }
-        }
-        if (saturated) {
-          compact_active();
-          continue;
-        }
-        for (int r = 0; r < n_active_; ++r) {
-          const int i = active_[ix(r)];
-          move_dual(i, Scalar(side_[ix(i)]) * rhs_[ix(r)]);
-        }
-        // Iterative refinement against the primal: a = A u with u = u_free - H^-1 A' y evaluated afresh, so
-        // that float32 keeps the active rows at their bounds although W_EE is ill-conditioned.
-        for (int pass = 0; pass < kRefinementPasses; ++pass) {
-          primal_from_dual();
-          for (int r = 0; r < n_active_; ++r) {
-            const int i = active_[ix(r)];
-            rhs_[ix(r)] = Scalar(side_[ix(i)]) * (a_(i) - bound(i, side_[ix(i)]));
-          }
-          solve_factored(n_active_);
-          for (int r = 0; r < n_active_; ++r) {
-            const int i = active_[ix(r)];
-            y_(i) += Scalar(side_[ix(i)]) * rhs_[ix(r)];
-          }
-        }
-        primal_from_dual();
-        return a_.allFinite();
+      if (worst >= 0) {
+        role_[ix(active_[ix(worst)])] = kRoleFree;
+        remove_row(worst);
+        continue;
       }
-      role_[ix(active_[ix(worst)])] = kRoleFree;
-      compact_active();
+      for (int r = n_active_ - 1; r >= 0; --r) {
+        const int i = active_[ix(r)];
+        if (is_soft(i) && z_[ix(r)] > penalty_scaled_) {
+          role_[ix(i)] = kRoleSaturated;
+          y_(i) = Scalar(side_[ix(i)]) * penalty_scaled_;
+          remove_row(r);
+          saturated = true;
+        }
+      }
+      if (saturated) continue;
+      for (int r = 0; r < n_active_; ++r) {
+        const int i = active_[ix(r)];
+        y_(i) = Scalar(side_[ix(i)]) * z_[ix(r)];
+      }
+      primal_from_dual();
+      refine();
+      return a_.allFinite();
     }
     return false;
   }
 
-  // u = u_free - H^-1 A' y and a = A u, from scratch.
-  void primal_from_dual() {
-    multiply_a_transpose(y_, &work_);
-    u_ = u_free_;
-    u_.noalias() -= hessian_inverse_ * work_;
-    multiply_a(u_, &a_);
-  }
-
-  void compact_active() {
-    int n = 0;
-    for (int r = 0; r < n_active_; ++r) {
-      const int i = active_[ix(r)];
-      if (role_[ix(i)] == kRoleActive) active_[ix(n++)] = i;
+  // Iterative refinement of the KKT system of the current set (E active, saturated rows fixed) from its true
+  // residuals: the stationarity residual grad f(u) + A'y is computed from the model (a forward simulation and
+  // an adjoint pass), not as u - (u_free - H^-1 A'y). That difference cancels: u_free lies far outside the box
+  // (the unconstrained optimum asks for thousands of kPa), so in float32 the iterate u carries an error of
+  // 1e-7 |u_free|, about 1e-3 of the box, which one Newton step on the residuals removes.
+  void refine() {
+    for (int pass = 0; pass < kRefinementPasses; ++pass) {
+      cost_gradient(u_, &residual_);
+      add_a_transpose(y_, &residual_);
+      // v = H^-1 r; the equality multipliers' correction solves W~ d_mu = r_E - S A_E v.
+      for (int r = 0; r < kN; ++r) {
+        Scalar v = Scalar(0);
+        for (int c = 0; c <= r; ++c) v += hinv_[packed(r, c)] * residual_(c);
+        for (int c = r + 1; c < kN; ++c) v += hinv_[packed(c, r)] * residual_(c);
+        step_(r) = v;
+      }
+      for (int r = 0; r < n_active_; ++r) {
+        const int i = active_[ix(r)];
+        z_[ix(r)] = signed_gap(i) - Scalar(side_[ix(i)]) * row_dot(i, step_);
+      }
+      forward(&z_);
+      backward(&z_);
+      u_ -= step_;
+      for (int r = 0; r < n_active_; ++r) {
+        const int i = active_[ix(r)];
+        const Scalar dy = Scalar(side_[ix(i)]) * z_[ix(r)];
+        y_(i) += dy;
+        add_h(i, -dy, &u_);
+      }
+      multiply_a(u_, &a_);
     }
-    n_active_ = n;
   }
 
-  // In-place Cholesky of the lower triangle of kkt_ (n x n, row stride kRows) plus eps I, then solves for rhs_.
-  // A row that depends on the earlier ones (pivot below a small fraction of its diagonal) is flagged in
-  // dropped_ and decoupled with a zero solution component, so a degenerate set cannot produce huge multipliers.
-  bool cholesky_solve(int n, Scalar eps) {
-    auto at = [this](int r, int c) -> Scalar& { return kkt_[static_cast<size_t>(r * kRows + c)]; };
-    const Scalar drop = sizeof(Scalar) >= sizeof(double) ? Scalar(1e-10) : Scalar(1e-6f);
-    for (int j = 0; j < n; ++j) {
-      const Scalar diag = at(j, j) + eps;
-      Scalar d = diag;
-      for (int k = 0; k < j; ++k) d -= at(j, k) * at(j, k);
-      const bool dependent = !(d > drop * diag);
-      dropped_[static_cast<size_t>(j)] = dependent;
-      if (dependent) {
-        at(j, j) = Scalar(1);
-        for (int i = j + 1; i < n; ++i) at(i, j) = Scalar(0);
+  // The gradient of the scaled cost at the scaled inputs u: simulate, adjoint, input-rate term.
+  void cost_gradient(const Vec& u, Vec* grad) {
+    model::StateVector<Scalar> x = x0_;
+    for (int k = 0; k < T; ++k) {
+      x = ad_ * x + bd_ * (pressure_scale_ * u.template segment<kNu>(kNu * k));
+      model::StateVector<Scalar> e = x;
+      e(model::kTheta) -= reference_(0, k);
+      e(model::kP0) -= reference_(1, k);
+      e(model::kP1) -= reference_(2, k);
+      error_free_.col(k) = stage_weight_.col(k).cwiseProduct(e);  // scratch: no longer the free response's
+    }
+    model::StateVector<Scalar> lambda = model::StateVector<Scalar>::Zero();
+    for (int k = T - 1; k >= 0; --k) {
+      lambda = error_free_.col(k) + ad_.transpose() * lambda;
+      grad->template segment<kNu>(kNu * k) = (Scalar(2) * gradient_scale_) * (bd_.transpose() * lambda);
+    }
+    if (input_rate_weight_ > Scalar(0)) {
+      const Scalar f = Scalar(2) * gradient_scale_ * input_rate_weight_;
+      model::InputVector<Scalar> last = u_prev_;
+      for (int k = 0; k < T; ++k) {
+        const model::InputVector<Scalar> now = pressure_scale_ * u.template segment<kNu>(kNu * k);
+        const model::InputVector<Scalar> diff = now - last;
+        grad->template segment<kNu>(kNu * k) += f * diff;
+        if (k > 0) grad->template segment<kNu>(kNu * (k - 1)) -= f * diff;
+        last = now;
+      }
+    }
+  }
+
+  // a_i' v for constraint row i.
+  Scalar row_dot(int i, const Vec& v) const {
+    if (i < kN) return v(i);
+    if (i < 2 * kN) {
+      const int p = i - kN;
+      return p >= kNu ? v(p) - v(p - kNu) : v(p);
+    }
+    const int k = i - 2 * kN;
+    Scalar s = Scalar(0);
+    for (int col = 0; col < kNu * (k + 1); ++col) s += angle_entry(k, col) * v(col);
+    return s;
+  }
+
+  // out += A' w
+  void add_a_transpose(const RowVec& w, Vec* out) const {
+    *out += w.template head<kN>();
+    const auto rate = w.template segment<kN>(kN);
+    *out += rate;
+    out->template head<kN - kNu>() -= rate.template tail<kN - kNu>();
+    for (int col = 0; col < kN; ++col) {
+      Scalar s = Scalar(0);
+      for (int k = col / kNu; k < T; ++k) s += angle_entry(k, col) * w(2 * kN + k);
+      (*out)(col) += s;
+    }
+  }
+
+  // The next row to bring to its bound: the most violated free row (the dual step raises its multiplier), or a
+  // saturated soft row that is no longer violated (the step lowers its multiplier from the penalty). Returns
+  // -1 when there is none beyond the tolerance.
+  int pick_target(signed char* direction) {
+    Scalar worst = tolerance_;
+    int target = -1;
+    for (int i = 0; i < kRows; ++i) {
+      const signed char role = role_[ix(i)];
+      if (role == kRoleActive) continue;
+      if (role == kRoleSaturated) {
+        const Scalar inside = -signed_gap(i);
+        if (inside > worst) {
+          worst = inside;
+          target = i;
+          *direction = -1;
+        }
         continue;
       }
-      const Scalar root = std::sqrt(d);
-      at(j, j) = root;
-      const Scalar inv = Scalar(1) / root;
-      for (int i = j + 1; i < n; ++i) {
-        Scalar v = at(i, j);
-        for (int k = 0; k < j; ++k) v -= at(i, k) * at(j, k);
-        at(i, j) = v * inv;
+      signed char side;
+      const Scalar v = violation(i, &side);
+      if (v > worst) {
+        worst = v;
+        target = i;
+        *direction = 1;
+        side_[ix(i)] = side;
       }
     }
-    return solve_factored(n);
+    // side_ of free rows is scratch: only the chosen target's side matters from here on.
+    return target;
   }
 
-  // Solves with the factor left in kkt_ by cholesky_solve(), for rhs_ in place.
-  bool solve_factored(int n) {
-    auto at = [this](int r, int c) -> Scalar& { return kkt_[static_cast<size_t>(r * kRows + c)]; };
-    for (int i = 0; i < n; ++i) {
-      Scalar v = rhs_[static_cast<size_t>(i)];
-      for (int k = 0; k < i; ++k) v -= at(i, k) * rhs_[static_cast<size_t>(k)];
-      rhs_[static_cast<size_t>(i)] = dropped_[static_cast<size_t>(i)] ? Scalar(0) : v / at(i, i);
-    }
-    for (int i = n - 1; i >= 0; --i) {
-      Scalar v = rhs_[static_cast<size_t>(i)];
-      for (int k = i + 1; k < n; ++k) v -= at(k, i) * rhs_[static_cast<size_t>(k)];
-      rhs_[static_cast<size_t>(i)] = dropped_[static_cast<size_t>(i)] ? Scalar(0) : v / at(i, i);
-    }
-    for (int i = 0; i < n; ++i) {
-      if (!std::isfinite(rhs_[static_cast<size_t>(i)])) return false;
-    }
-    return true;
-  }
-
-  // Goldfarb-Idnani dual active-set steps: add the most violated constraint, keeping the multipliers dual
-  // feasible (>= 0, <= penalty on soft rows), dropping blocking rows on the way. One step = one factorization.
+  // Goldfarb-Idnani dual active-set steps on the box-constrained dual (multipliers >= 0, and <= the penalty on
+  // the soft rows). Every full step raises the dual objective, partial steps only shrink the equality set, so
+  // the method cannot cycle; a saturated row that stops being violated is brought back by the same kind of
+  // step in the other direction. One step costs O(n^2 + n kN) with the factor updated in place.
   SolveStatus iterate() {
     const Scalar huge = std::numeric_limits<Scalar>::max();
     int steps = 0;
     int target = -1;
-    bool fresh = true;  // y and a come from a solve from scratch (not from incremental steps)
-    signed char target_side = 0;
+    signed char direction = 1;  // +1: raise the target's multiplier; -1: lower it (saturated soft row)
+    bool fresh = true;          // u, a and y come from a solve from scratch (not from incremental steps)
+    bool refactored = false;    // the factor was rebuilt for the current step
     while (true) {
       if (target < 0) {
-        // Optimality check: the most violated free row; a saturated row that is no longer violated is freed.
-        Scalar worst = tolerance_;
-        bool freed = false;
-        for (int i = 0; i < kRows; ++i) {
-          if (role_[ix(i)] == kRoleActive) continue;
-          signed char side;
-          const Scalar v = violation(i, &side);
-          if (role_[ix(i)] == kRoleSaturated) {
-            if (Scalar(side_[ix(i)]) * (a_(i) - bound(i, side_[ix(i)])) < -tolerance_) {
-              role_[ix(i)] = kRoleFree;
-              y_(i) = Scalar(0);
-              freed = true;
-            }
-            continue;
-          }
-          if (v > worst) {
-            worst = v;
-            target = i;
-            target_side = side;
-          }
-        }
-        if (freed) {
-          ++steps;
-          solution_.iterations = steps;
-          if (!make_dual_feasible()) return SolveStatus::kNumericalTrouble;
-          if (steps >= max_iterations_) break;
-          target = -1;
-          continue;
-        }
+        target = pick_target(&direction);
         if (target < 0) {
           if (!fresh) {
-            // The incremental updates of y and a drift (visibly in float): re-solve the final set from scratch
-            // and look again before declaring it optimal.
-            if (!make_dual_feasible()) return SolveStatus::kNumericalTrouble;
+            // The incremental updates drift (visibly in float): refine the final set and look again.
+            refine();
+            if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
             fresh = true;
             continue;
           }
           compute_residuals();
           return SolveStatus::kSolved;
         }
-        side_[ix(target)] = target_side;
       }
       if (steps >= max_iterations_) break;
       ++steps;
       fresh = false;
       solution_.iterations = steps;
-      // Direction: d mu_E = -W_EE^-1 W_Ep (signs applied); schur = W_pp + W_pE d mu_E.
       const signed char sp = side_[ix(target)];
-      if (n_active_ > 0) {
-        load_active_matrix();
-        for (int r = 0; r < n_active_; ++r) {
-          const int i = active_[ix(r)];
-          rhs_[ix(r)] = Scalar(side_[ix(i)] * sp) * w_columns_[ix(target)](i);
-        }
-        if (!cholesky_solve(n_active_, Scalar(0))) return SolveStatus::kNumericalTrouble;
-      }
-      Scalar schur = w_columns_[ix(target)](target);
-      for (int r = 0; r < n_active_; ++r) {
-        const int i = active_[ix(r)];
-        rhs_[ix(r)] = -rhs_[ix(r)];
-        schur += Scalar(side_[ix(i)] * sp) * w_columns_[ix(i)](target) * rhs_[ix(r)];
-      }
-      const Scalar viol = Scalar(sp) * (a_(target) - bound(target, sp));
+      const Scalar schur = forward_column(target, sp);
+      const bool adds = independent(target, schur);
+      // Direction of the equality multipliers per unit of the target's: -L^-T z, times the step's direction.
+      for (int r = 0; r < n_active_; ++r) dmu_[ix(r)] = z_[ix(r)];
+      backward(&dmu_);
       const Scalar mu_p = Scalar(sp) * y_(target);
-      Scalar t_full = (schur > tolerance_ * tolerance_ * w_columns_[ix(target)](target)) ? viol / schur : huge;
-      Scalar t = t_full;
+      const Scalar gap = Scalar(sp) * (a_(target) - bound(target, sp));  // > 0 raising, < 0 lowering
+      // The distance to the bound; a target under way can have crossed it by rounding (then it enters at once).
+      const Scalar distance = std::fmax(Scalar(direction) * gap, Scalar(0));
+      Scalar t = adds ? distance / schur : huge;
       int blocking = -1;
       bool block_saturates = false;
       for (int r = 0; r < n_active_; ++r) {
         const int i = active_[ix(r)];
         const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
-        const Scalar d = rhs_[ix(r)];
+        const Scalar d = -Scalar(direction) * dmu_[ix(r)];
         if (d < Scalar(0) && -mu / d < t) {
           t = -mu / d;
           blocking = r;
@@ -535,33 +720,60 @@ class MpcSolverCore {
           block_saturates = true;
         }
       }
-      bool target_saturates = false;
-      if (is_soft(target) && penalty_scaled_ - mu_p < t) {
-        t = penalty_scaled_ - mu_p;
-        target_saturates = true;
+      // The target's own multiplier limit: the penalty when raising a soft row, zero when lowering one.
+      bool target_limit = false;
+      const Scalar own = direction > 0 ? (is_soft(target) ? penalty_scaled_ - mu_p : huge) : mu_p;
+      if (own < t) {
+        t = own;
+        target_limit = true;
         blocking = -1;
       }
-      if (!(t < huge)) return SolveStatus::kNumericalTrouble;  // hard rows infeasible: cannot happen
+      if (!(t < huge)) {
+        // A dependent hard row with nothing to drop would mean infeasible hard constraints, which cannot
+        // happen: the factor has lost accuracy over many in-place updates (seen in float32 on cold starts far
+        // from the box). Re-factor the set from scratch once and retry the step.
+        if (refactored) return SolveStatus::kNumericalTrouble;
+        refactored = true;
+        refactor();
+        primal_from_dual();
+        refine();
+        if (y_(target) == Scalar(0)) target = -1;  // not under way: look again with the refined primal
+        continue;
+      }
+      refactored = false;
       if (t < Scalar(0)) t = Scalar(0);
+      // y += t (direction) [dmu_E; 1] with the sides; u -= H^-1 A' dy.
       for (int r = 0; r < n_active_; ++r) {
         const int i = active_[ix(r)];
-        move_dual(i, Scalar(side_[ix(i)]) * t * rhs_[ix(r)]);
+        const Scalar dy = Scalar(side_[ix(i)]) * (-Scalar(direction)) * t * dmu_[ix(r)];
+        y_(i) += dy;
+        add_h(i, -dy, &u_);
       }
-      move_dual(target, Scalar(sp) * t);
+      const Scalar dyp = Scalar(sp) * Scalar(direction) * t;
+      y_(target) += dyp;
+      add_h(target, -dyp, &u_);
+      multiply_a(u_, &a_);
       if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
-      if (target_saturates) {
-        role_[ix(target)] = kRoleSaturated;
+      if (target_limit) {
+        if (direction > 0) {
+          role_[ix(target)] = kRoleSaturated;
+          y_(target) = Scalar(sp) * penalty_scaled_;
+        } else {
+          role_[ix(target)] = kRoleFree;
+          y_(target) = Scalar(0);
+        }
         target = -1;
       } else if (blocking >= 0) {
         const int j = active_[ix(blocking)];
         role_[ix(j)] = block_saturates ? kRoleSaturated : kRoleFree;
-        if (!block_saturates) y_(j) = Scalar(0);
-        compact_active();
+        y_(j) = block_saturates ? Scalar(side_[ix(j)]) * penalty_scaled_ : Scalar(0);
+        remove_row(blocking);
       } else {
-        role_[ix(target)] = kRoleActive;
-        active_[ix(n_active_++)] = target;
+        append_row(target, schur);
         target = -1;
       }
+      // Long solves (cold starts far from the box) drift; a refinement every few steps keeps the primal honest.
+      if (target < 0 && steps % kRefineEverySteps == 0) refine();
     }
     compute_residuals();
     return SolveStatus::kIterationCap;
@@ -651,16 +863,17 @@ class MpcSolverCore {
     return solution_;
   }
 
-  // Configuration (fixed after configure()).
-  Eigen::Matrix<Scalar, kN, kN> hessian_inverse_;
-  Eigen::Matrix<Scalar, T, kN> angle_map_;
-  std::array<RowVec, kRows> w_columns_;   // W = A H^-1 A', by columns (too large for one Eigen object)
+  // Configuration (fixed after configure()). About 7.5 KB for float, T = 20.
+  std::array<Scalar, kPacked> hinv_{};             // H^-1, packed lower triangle by rows
+  std::array<Scalar, kN> angle_impulse_{};         // G's Toeplitz generator: g_i (theta row of Ad^i Bd), scaled
+  std::array<Scalar, T * kN> angle_hinv_{};        // M = G H^-1, by rows
+  std::array<Scalar, T * (T + 1) / 2> angle_gram_{};  // N = G H^-1 G', packed lower triangle
   model::StateMatrix<Scalar> ad_;
   model::InputMatrix<Scalar> bd_;
   Eigen::Matrix<Scalar, kNx, T> stage_weight_;
   Scalar pressure_scale_ = Scalar(1), gradient_scale_ = Scalar(1), penalty_ = Scalar(0),
          penalty_scaled_ = Scalar(0), input_rate_weight_ = Scalar(0), tolerance_ = Scalar(1e-4f),
-         regularization_ = Scalar(1e-7f);
+         dependent_pivot_ = Scalar(1e-6f);
   Scalar p_min_ = Scalar(0), p_max_ = Scalar(0), dp_max_ = Scalar(0), theta_min_ = Scalar(0), theta_max_ = Scalar(0);
   int max_iterations_ = 1;
   bool warm_start_enabled_ = true;
@@ -671,15 +884,17 @@ class MpcSolverCore {
   Eigen::Matrix<Scalar, 3, T> reference_;   // theta_goal, P_T0, P_T1 per stage
   Eigen::Matrix<Scalar, T, 1> theta_free_;
   Eigen::Matrix<Scalar, kNx, T> error_free_;
-  Vec gradient_, u_free_, u_, work_;
-  RowVec lower_, upper_, a_free_, a_, y_;
+  model::StateVector<Scalar> x0_;
+  model::InputVector<Scalar> u_prev_;
+  Vec gradient_, u_free_, u_, residual_, step_;
+  RowVec lower_, upper_, a_, y_;
   std::array<signed char, kRows> role_{};
   std::array<signed char, kRows> side_{};   // +1: upper bound, -1: lower bound (of active/saturated rows)
-  std::array<int, kRows> active_{};         // the equality rows E, in the order they entered
+  std::array<int, kN> active_{};            // the equality rows E, in the order of the factor's rows
   int n_active_ = 0;
-  std::array<Scalar, kRows> rhs_{};
-  std::array<bool, kRows> dropped_{};
-  std::array<Scalar, kRows * kRows> kkt_{};
+  std::array<Scalar, kPacked> factor_{};    // L, L L' = W~_EE, packed lower triangle by rows
+  std::array<Scalar, kN> z_{};
+  std::array<Scalar, kN> dmu_{};
   Solution solution_;
 };
 

@@ -46,16 +46,17 @@ struct MpcLimits {
 };
 
 struct MpcSettings {
-  // Cap on the active-set iterations; bounds the solve time. Each iteration is one solve of the KKT system of
-  // the current active set (a Cholesky factorization of at most 2T x 2T, usually far smaller).
+  // Cap on the active-set iterations; bounds the solve time. Each iteration is one dual step: a triangular solve
+  // with the factor of the current active set and an O(n^2) update of that factor (n <= 2T active rows).
   int max_iterations = 25;
   // A solve counts as converged when the active set repeats and the largest hard-constraint violation of the
   // iterate is below this (scaled units: pressures in (P_max - P_min)/2). <= 0 picks 1e-4 for float and 1e-9
   // for double.
   double tolerance = 0.0;
-  // Relative Tikhonov term added to the active-set KKT matrix so that dependent active rows stay solvable
-  // (multiplies the largest diagonal). <= 0 picks 1e-7 for float and 1e-12 for double.
-  double regularization = 0.0;
+  // An active row whose pivot in the factor of the active set falls below this fraction of its diagonal counts as
+  // linearly dependent on the rows already there (it is then not added; the dual step drops a row instead).
+  // <= 0 picks 1e-6 for float and 1e-12 for double.
+  double dependent_pivot = 0.0;
   bool warm_start = true;  // start from the previous solution's active set, shifted by one stage
 };
 
