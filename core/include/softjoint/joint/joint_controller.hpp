@@ -92,7 +92,8 @@ struct ControllerStatus {
 
 class JointController {
  public:
-  using Mpc = control::mpc::MpcSolver<float, kMpcHorizon>;
+  // float32 throughout: the same solver on the host and the Cortex-M4F (about 15 KB; double would be emulated there).
+  using Mpc = control::mpc::MpcSolver<float, kMpcHorizon, float>;
 
   // Validates and applies a configuration; refused (nothing changed) while armed or if anything is invalid.
   // The first successful call finishes the boot.
