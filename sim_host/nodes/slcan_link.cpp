@@ -226,7 +226,8 @@ hal::CanStatus SlcanLink::pump(int64_t timeout_ns) {
       if (static_cast<size_t>(n) < sizeof buf) return hal::CanStatus::kOk;
       continue;
     }
-    if (n == 0) return hal::CanStatus::kNoDevice;  // the peer closed the stream
+    // The peer closed the stream (a reset when it closed with our bytes unread).
+    if (n == 0 || errno == ECONNRESET) return hal::CanStatus::kNoDevice;
     if (errno == EAGAIN || errno == EWOULDBLOCK) return hal::CanStatus::kOk;
     if (errno == EINTR) continue;
     return hal::CanStatus::kIoError;

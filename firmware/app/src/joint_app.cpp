@@ -98,6 +98,10 @@ void JointApp::inner_tick() {
   last_tick_us_ = now_us;
   has_ticked_ = true;
 
+  // A finished solve is taken first: the mailbox is then idle, and parameter frames need not wait for it.
+  joint::MpcResult result;
+  uint32_t mpc_work_units = 0;
+  const bool arrived = mailbox_.take(&result, &mpc_work_units);
   drain_system_frames(now_us);
   joint::TickInputs in = node_.take_tick_inputs(now_us);
   SensorReadings sensors;
@@ -112,9 +116,6 @@ void JointApp::inner_tick() {
     in.imu = sensors.imu;
   }
 
-  joint::MpcResult result;
-  uint32_t mpc_work_units = 0;
-  const bool arrived = mailbox_.take(&result, &mpc_work_units);
   joint::MpcRequest request;
   const joint::TickOutputs out = node_.tick_split(in, arrived ? &result : nullptr, &request);
   if (out.mpc_ran) ++stats_.mpc_applied;

@@ -1,4 +1,5 @@
 #include "softjoint/protocol/slcan.hpp"
+#include "softjoint/protocol/slcan_routing.hpp"
 
 #include <gtest/gtest.h>
 
@@ -137,6 +138,21 @@ TEST(Slcan, AssemblerDropsAnOverlongLineWholeAndRecovers) {
   ASSERT_TRUE(a.push('\r'));
   EXPECT_FALSE(a.overflowed());
   EXPECT_EQ(std::string(a.text(), a.length()), "t0010");
+}
+
+TEST(SlcanRouting, PlantIoCommandsGoToThePlantBusWhateverTheNode) {
+  for (uint8_t node : {uint8_t{1}, uint8_t{7}, uint8_t{55}}) {
+    EXPECT_TRUE(is_plant_io_frame(make_id(node, ValveCommand::kCommand)));
+    EXPECT_TRUE(is_plant_io_frame(make_id(node, PressureSample::kCommand)));
+    EXPECT_TRUE(is_plant_io_frame(make_id(node, ImuAccel::kCommand)));
+    EXPECT_TRUE(is_plant_io_frame(make_id(node, ImuGyro::kCommand)));
+    EXPECT_TRUE(is_plant_io_frame(make_id(node, LockstepTick::kCommand)));
+    EXPECT_FALSE(is_plant_io_frame(make_id(node, Heartbeat::kCommand)));
+    EXPECT_FALSE(is_plant_io_frame(make_id(node, Setpoint::kCommand)));
+    EXPECT_FALSE(is_plant_io_frame(make_id(node, ParamRequest::kCommand)));
+    EXPECT_TRUE(is_lockstep_tick_frame(make_id(node, LockstepTick::kCommand)));
+    EXPECT_FALSE(is_lockstep_tick_frame(make_id(node, ImuGyro::kCommand)));
+  }
 }
 
 }  // namespace

@@ -3,10 +3,11 @@
 // host controller node runs) on a BoardPort, split into the board's execution contexts.
 //
 //   inner_tick()  -- the 1 kHz tick, high priority (board: SysTick or a timer interrupt). In order: the plant I/O
-//                    frames (simulated boards) and the board's sensors, the system-bus frames (commands take
-//                    effect at this tick's time), JointController::tick_inner() (Kalman filter, supervisor, state
-//                    machine, PID loops), the valves, the outgoing frames, the watchdog. A finished MPC result is
-//                    applied in it; a due MPC step is posted to the mailbox and the MPC context is requested.
+//                    frames (simulated boards), a finished MPC result from the mailbox, the system-bus frames
+//                    (commands take effect at this tick's time), the board's sensors, JointController::tick_inner()
+//                    (Kalman filter, supervisor, state machine, PID loops; it applies the MPC result), the valves,
+//                    the outgoing frames, the watchdog. A due MPC step is posted to the mailbox and the MPC context
+//                    is requested.
 //   mpc_work()    -- the MPC, lower priority (board: PendSV). Solves the posted request, if any.
 //   background()  -- thread mode: stores parameters after a successful parameter set (disarmed only).
 //

@@ -1,0 +1,279 @@
+// JointApp on a fake BoardPort: the inner tick's order (frames, sensors, controller, outputs), lockstep timing,
+// the MPC hand-off between contexts, overruns in the heartbeat, parameter frames held while the MPC is busy,
+// parameter storage.
+#include "softjoint_fw/app/joint_app.hpp"
+
+#include <gtest/gtest.h>
+
+#include <deque>
+#include <memory>
+
+#include "softjoint/protocol/messages.hpp"
+#include "softjoint/protocol/param_table.hpp"
+#include "softjoint_fw/app/default_controller_config.hpp"
+
+namespace softjoint::fw::app {
+namespace {
+
+namespace proto = protocol;
+constexpr uint8_t kNode = 1;
+
+class FakePort final : public BoardPort {
+ public:
+  uint64_t now_us() override { return now; }
+  void read_sensors(SensorReadings* r) override { *r = sensors; }
+  void write_valves(const float command[2]) override {
+    valve[0] = command[0];
+    valve[1] = command[1];
+    ++valve_writes;
+  }
+  bool receive_system_frame(proto::CanFrame* f) override { return pop(&system_in, f); }
+  bool send_system_frame(const proto::CanFrame& f) override {
+    system_out.push_back(f);
+    return true;
+  }
+  bool receive_plant_frame(proto::CanFrame* f) override { return pop(&plant_in, f); }
+  bool send_plant_frame(const proto::CanFrame& f) override {
+    plant_out.push_back(f);
+    return true;
+  }
+  void request_mpc() override { ++mpc_requests; }
+  void kick_watchdog() override { ++kicks; }
+  bool load_parameters(ParameterRecord* r) override {
+    if (!has_stored) return false;
+    *r = stored;
+    return true;
+  }
+  bool store_parameters(const ParameterRecord& r) override {
+    stored = r;
+    has_stored = true;
+    ++stores;
+    return true;
+  }
+  uint32_t work_counter() override { return counter += 10; }  // every read 10 counts later
+  uint32_t work_per_count() override { return 4; }
+  uint32_t work_per_second() override { return 1000000; }
+
+  static bool pop(std::deque<proto::CanFrame>* q, proto::CanFrame* f) {
+    if (q->empty()) return false;
+    *f = q->front();
+    q->pop_front();
+    return true;
+  }
+
+  uint64_t now = 0;
+  SensorReadings sensors;
+  float valve[2] = {0.0f, 0.0f};
+  int valve_writes = 0, mpc_requests = 0, kicks = 0, stores = 0;
+  std::deque<proto::CanFrame> system_in, plant_in, system_out, plant_out;
+  ParameterRecord stored;
+  bool has_stored = false;
+  uint32_t counter = 0;
+};
+
+template <typename M>
+proto::CanFrame frame(const M& m) {
+  proto::CanFrame f;
+  EXPECT_EQ(proto::encode(kNode, m, &f), proto::EncodeStatus::kOk);
+  return f;
+}
+
+class JointAppTest : public ::testing::Test {
+ protected:
+  void boot() {
+    joint::ControllerConfig config;
+    default_controller_config(&config);
+    ASSERT_EQ(app_.boot(config, joint::JointNodeSettings{}), joint::ConfigError::kOk);
+  }
+  // Sensors of a joint at rest at 0 rad, 20 kPa in both bladders.
+  void at_rest() {
+    port_.sensors.pressure_fresh = true;
+    port_.sensors.pressure_kPa[0] = port_.sensors.pressure_kPa[1] = 20.0f;
+    port_.sensors.imu_fresh = true;
+    port_.sensors.imu.accel_x_m_per_s2 = 0.0f;
+    port_.sensors.imu.accel_y_m_per_s2 = 9.80665f;
+    port_.sensors.imu.gyro_z_rad_per_s = 0.0f;
+  }
+  void tick() {
+    port_.now += 1000;
+    app_.inner_tick();
+  }
+  template <typename M>
+  bool sent(M* out) {
+    for (const proto::CanFrame& f : port_.system_out) {
+      if (proto::decode(f, kNode, out) == proto::DecodeStatus::kOk) return true;
+    }
+    return false;
+  }
+  void arm_into_mpc() {
+    proto::ArmRequest arm;
+    arm.action = proto::ArmAction::kArm;
+    proto::SetMode mode;
+    mode.mode = proto::ControlMode::kMpc;
+    port_.system_in.push_back(frame(arm));
+    port_.system_in.push_back(frame(mode));
+  }
+
+  FakePort port_;
+  std::unique_ptr<joint::JointController> controller_ = std::make_unique<joint::JointController>();
+  JointApp app_{&port_, controller_.get()};
+};
+
+TEST_F(JointAppTest, ATickAnswersTheBusWritesTheValvesAndKicksTheWatchdog) {
+  boot();
+  at_rest();
+  port_.system_in.push_back(frame(proto::VersionRequest{}));
+  tick();
+  proto::VersionReply reply;
+  EXPECT_TRUE(sent(&reply));
+  EXPECT_EQ(reply.protocol_major, proto::kProtocolVersionMajor);
+  proto::Heartbeat hb;
+  EXPECT_TRUE(sent(&hb));  // the first tick sends the first heartbeat
+  EXPECT_EQ(port_.valve_writes, 1);
+  EXPECT_EQ(port_.valve[0], -1.0f);  // idle: vent
+  ASSERT_EQ(port_.plant_out.size(), 1u);  // the same command as a plant I/O frame
+  proto::ValveCommand v;
+  ASSERT_EQ(proto::decode(port_.plant_out.front(), kNode, &v), proto::DecodeStatus::kOk);
+  EXPECT_EQ(v.valve_0, -1.0f);
+  EXPECT_EQ(port_.kicks, 1);
+  EXPECT_EQ(app_.stats().ticks, 1u);
+  EXPECT_EQ(app_.stats().tick_work_max, 10u * 4u);  // two counter reads 10 counts apart, 4 units per count
+}
+
+TEST_F(JointAppTest, ALockstepTickTimesTheTickAndStopsTheDrainBehindIt) {
+  boot();
+  proto::PressureSample p;
+  p.pressure_0_kPa = 31.0f;
+  p.pressure_1_kPa = 32.0f;
+  proto::LockstepTick t;
+  t.sequence = 0;
+  t.time_us = 5000;
+  port_.plant_in.push_back(frame(p));
+  port_.plant_in.push_back(frame(t));
+  proto::PressureSample next = p;
+  next.pressure_0_kPa = 99.0f;
+  port_.plant_in.push_back(frame(next));  // the next tick's sample
+  port_.now = 123456789;                  // not used in lockstep
+  app_.inner_tick();
+  EXPECT_EQ(app_.stats().lockstep_ticks, 1u);
+  EXPECT_EQ(app_.node().controller().status().pressure_kPa[0], 31.0f);
+  EXPECT_EQ(port_.plant_in.size(), 1u);
+  t.time_us = 6000;
+  port_.plant_in.push_back(frame(t));
+  app_.inner_tick();
+  EXPECT_EQ(app_.node().controller().status().pressure_kPa[0], 99.0f);
+  EXPECT_EQ(app_.stats().tick_overruns, 0u);
+}
+
+TEST_F(JointAppTest, TheMpcRunsInItsOwnContextAndItsResultAppliesAtTheNextTick) {
+  boot();
+  at_rest();
+  for (int i = 0; i < 20; ++i) tick();
+  arm_into_mpc();
+  tick();
+  ASSERT_EQ(app_.node().controller().status().state, joint::JointState::kClosedLoop);
+  EXPECT_EQ(port_.mpc_requests, 1);
+  EXPECT_EQ(app_.mailbox().state(), MpcMailbox::State::kRequested);
+  app_.mpc_work();  // the low-priority context
+  EXPECT_EQ(app_.mailbox().state(), MpcMailbox::State::kDone);
+  EXPECT_EQ(app_.stats().mpc_work.count(), 1u);
+  const uint32_t solves = app_.node().controller().status().mpc_solves;
+  tick();
+  EXPECT_EQ(app_.stats().mpc_applied, 1u);
+  EXPECT_EQ(app_.node().controller().status().mpc_solves, solves + 1);
+  EXPECT_FALSE(app_.mailbox().busy());
+  app_.mpc_work();  // nothing posted: no solve
+  EXPECT_EQ(app_.stats().mpc_work.count(), 1u);
+}
+
+TEST_F(JointAppTest, AStepDueWhileTheLastSolveRunsIsAnOverrunInTheHeartbeat) {
+  boot();
+  at_rest();
+  for (int i = 0; i < 20; ++i) tick();
+  arm_into_mpc();
+  tick();  // request 1
+  for (int i = 0; i < 3; ++i) tick();  // request 2 falls due, the MPC context never ran
+  EXPECT_EQ(app_.stats().mpc_overruns, 1u);
+  EXPECT_EQ(app_.node().counters().overruns, 1u);
+  port_.system_out.clear();
+  for (int i = 0; i < 100; ++i) tick();  // the next heartbeat
+  proto::Heartbeat hb;
+  ASSERT_TRUE(sent(&hb));
+  EXPECT_TRUE(hb.loop_overrun);
+}
+
+TEST_F(JointAppTest, ALateInnerTickIsCountedAsAnOverrun) {
+  boot();
+  at_rest();
+  tick();
+  port_.now += 2000;  // 3 ms after the last tick
+  app_.inner_tick();
+  EXPECT_EQ(app_.stats().tick_overruns, 1u);
+}
+
+TEST_F(JointAppTest, ParameterFramesWaitForTheMpcAndAcceptedSetsAreStored) {
+  boot();
+  at_rest();
+  for (int i = 0; i < 20; ++i) tick();
+  arm_into_mpc();
+  tick();
+  ASSERT_TRUE(app_.mailbox().busy());
+  proto::ParamRequest get;
+  get.op = proto::ParamOp::kGet;
+  get.param_id = proto::param_id::kTelemetryRateHz;
+  port_.system_in.push_back(frame(get));
+  port_.system_in.push_back(frame(proto::VersionRequest{}));
+  port_.system_out.clear();
+  tick();
+  proto::ParamResponse response;
+  proto::VersionReply version;
+  EXPECT_FALSE(sent(&response));
+  EXPECT_FALSE(sent(&version));  // nothing overtakes the held parameter frame
+  EXPECT_EQ(app_.stats().param_frames_deferred, 1u);
+  app_.mpc_work();
+  tick();
+  EXPECT_TRUE(sent(&response));
+  EXPECT_TRUE(sent(&version));
+
+  // Disarmed, a set is accepted and stored from the background context.
+  proto::ArmRequest disarm;
+  disarm.action = proto::ArmAction::kDisarm;
+  port_.system_in.push_back(frame(disarm));
+  tick();
+  app_.mpc_work();
+  tick();
+  proto::ParamRequest set;
+  set.op = proto::ParamOp::kSet;
+  set.param_id = proto::param_id::kTelemetryRateHz;
+  set.value = 50.0f;
+  port_.system_in.push_back(frame(set));
+  tick();
+  EXPECT_EQ(port_.stores, 0);
+  app_.background();
+  EXPECT_EQ(port_.stores, 1);
+  bool found = false;
+  for (int i = 0; i < port_.stored.count; ++i) {
+    if (port_.stored.entries[i].id == proto::param_id::kTelemetryRateHz) {
+      found = true;
+      EXPECT_EQ(port_.stored.entries[i].value, 50.0f);
+    }
+  }
+  EXPECT_TRUE(found);
+  app_.background();
+  EXPECT_EQ(port_.stores, 1);  // only after a set
+}
+
+TEST_F(JointAppTest, StoredParametersAreAppliedAtBoot) {
+  port_.has_stored = true;
+  port_.stored.count = 2;
+  port_.stored.entries[0] = {proto::param_id::kTelemetryRateHz, 20.0f};
+  port_.stored.entries[1] = {9999, 1.0f};  // unknown id: skipped
+  boot();
+  float v = 0.0f;
+  ASSERT_TRUE(app_.node().get_param(proto::param_id::kTelemetryRateHz, &v));
+  EXPECT_EQ(v, 20.0f);
+  EXPECT_EQ(app_.stats().params_restored, 1u);
+}
+
+}  // namespace
+}  // namespace softjoint::fw::app

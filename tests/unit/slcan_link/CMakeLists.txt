@@ -1,0 +1,1 @@
+softjoint_add_unit_test(NAME test_slcan_link SOURCES slcan_link_test.cpp LIBS softjoint_nodes)
