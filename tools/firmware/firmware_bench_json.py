@@ -1,0 +1,73 @@
+#!/usr/bin/python3
+"""Write build/bench/firmware.json for `./softjoint bench firmware`.
+
+    firmware_bench_json.py --images FW_BUILD/images --pil PIL_DIR/pil_summary.json --pil-status N --out FILE
+
+Fields (sizes from the images' .size.json, made by cmake/SoftjointFirmware.cmake on every build):
+  flash_bytes, ram_bytes        the stm32f405 image softjoint_stm32f405 (the real board): flash and static RAM
+                                (.data + .bss); null if that image was not built
+  stack_bytes                   the stack high-water mark measured by stack painting on the PIL run of the same
+                                application on mps2_an386 (softjoint_mps2_an386 under QEMU): the deepest stack
+                                the application used over the whole run, boot (configure) included
+  tick_instructions_max         the longest inner tick of the PIL run, in instructions (qemu -icount shift=0:
+                                1 instruction = 1 ns; APB timer 1 counts in steps of 40 instructions)
+  mpc_instructions_median, _max the MPC solves of the PIL run (median from a log histogram, within 3.1 %;
+                                max exact to 40 instructions)
+  mps2_an386                    the mps2 image's own sizes and the rest of its statistics
+  pil                           the PIL run's metrics, the references' and the differences (pil_summary.json)
+"""
+import argparse
+import json
+import os
+
+
+def size_json(images, name):
+    path = os.path.join(images, f"{name}.size.json")
+    return json.load(open(path)) if os.path.exists(path) else None
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("--images", required=True)
+    p.add_argument("--pil", required=True)
+    p.add_argument("--pil-status", type=int, default=0)
+    p.add_argument("--out", required=True)
+    a = p.parse_args()
+    stm32 = size_json(a.images, "softjoint_stm32f405")
+    mps2 = size_json(a.images, "softjoint_mps2_an386")
+    pil = json.load(open(a.pil)) if os.path.exists(a.pil) else {}
+    fw = pil.get("firmware", {})
+
+    def stat(key):
+        v = fw.get(key)
+        return int(v) if v is not None else None
+
+    out = {
+        "flash_bytes": stm32["flash_bytes"] if stm32 else None,
+        "ram_bytes": stm32["ram_bytes"] if stm32 else None,
+        "stack_bytes": stat("stack_high_water_bytes"),
+        "tick_instructions_max": stat("tick_instructions_max"),
+        "mpc_instructions_median": stat("mpc_instructions_median"),
+        "mpc_instructions_max": stat("mpc_instructions_max"),
+        "sources": {
+            "flash_bytes": "softjoint_stm32f405.size.json" if stm32 else "softjoint_stm32f405 not built",
+            "ram_bytes": "softjoint_stm32f405.size.json (static: .data + .bss)" if stm32 else "not built",
+            "stack_bytes": "stack painting, softjoint_mps2_an386 PIL run (same application)",
+            "instructions": "softjoint_mps2_an386 PIL run, qemu-system-arm -icount shift=0",
+        },
+        "stm32f405": stm32,
+        "mps2_an386": {"size": mps2, "statistics": fw},
+        "pil": {k: pil.get(k) for k in ("scenario", "wall_s", "pil", "references", "vs_split", "vs_combined",
+                                        "failures")},
+        "pil_passed": a.pil_status == 0,
+    }
+    with open(a.out, "w") as f:
+        json.dump(out, f, indent=2)
+    print(json.dumps({k: out[k] for k in ("flash_bytes", "ram_bytes", "stack_bytes", "tick_instructions_max",
+                                          "mpc_instructions_median", "mpc_instructions_max", "pil_passed")},
+                     indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
