@@ -8,7 +8,8 @@ Fields (sizes from the images' .size.json, made by cmake/SoftjointFirmware.cmake
                                 (.data + .bss); null if that image was not built
   stack_bytes                   the stack high-water mark measured by stack painting on the PIL run of the same
                                 application on mps2_an386 (softjoint_mps2_an386 under QEMU): the deepest stack
-                                the application used over the whole run, boot (configure) included
+                                of the run, boot (JointController::configure) included; the firmware prints the
+                                boot's and the running joint's separately (mps2_an386.statistics)
   tick_instructions_max         the longest inner tick of the PIL run, in instructions (qemu -icount shift=0:
                                 1 instruction = 1 ns; APB timer 1 counts in steps of 40 instructions)
   mpc_instructions_median, _max the MPC solves of the PIL run (median from a log histogram, within 3.1 %;
@@ -24,6 +25,11 @@ import os
 def size_json(images, name):
     path = os.path.join(images, f"{name}.size.json")
     return json.load(open(path)) if os.path.exists(path) else None
+
+
+def max_or_none(*values):
+    known = [v for v in values if v is not None]
+    return max(known) if known else None
 
 
 def main():
@@ -45,7 +51,8 @@ def main():
     out = {
         "flash_bytes": stm32["flash_bytes"] if stm32 else None,
         "ram_bytes": stm32["ram_bytes"] if stm32 else None,
-        "stack_bytes": stat("stack_high_water_bytes"),
+        "stack_bytes": max_or_none(stat("stack_high_water_boot_bytes"), stat("stack_high_water_run_bytes"),
+                                   stat("stack_high_water_bytes")),
         "tick_instructions_max": stat("tick_instructions_max"),
         "mpc_instructions_median": stat("mpc_instructions_median"),
         "mpc_instructions_max": stat("mpc_instructions_max"),

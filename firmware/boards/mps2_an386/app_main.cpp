@@ -32,6 +32,7 @@ board::Mps2Port g_port(&g_link);
 joint::JointController g_controller;  // static: it holds the MPC's matrices
 fw::app::JointApp g_app(&g_port, &g_controller);
 bool g_lockstep = false;
+std::uint32_t g_boot_stack_bytes = 0;
 
 void pend_inner_tick() { board::scb_icsr() = board::kIcsrPendStSet; }
 
@@ -66,7 +67,8 @@ void print_stats() {
   out.value("slcan_rx_dropped", l.rx_dropped);
   out.value("state", static_cast<std::uint32_t>(g_app.node().controller().status().state));
   out.hex("latched_faults", g_app.node().controller().status().latched_faults);
-  out.value("stack_high_water_bytes", fw::stack::high_water_bytes());
+  out.value("stack_high_water_boot_bytes", g_boot_stack_bytes);
+  out.value("stack_high_water_run_bytes", fw::stack::high_water_bytes());  // since the boot
   out.value("stack_size_bytes", fw::stack::size_bytes());
   out.line("end of statistics");
 }
@@ -100,6 +102,12 @@ int main() {
   fw::semihosting::ConsolePrinter out;
   out.line(g_lockstep ? "softjoint_mps2_an386: lockstep" : "softjoint_mps2_an386: free running at 1 kHz");
   out.value("boot_config_error", static_cast<std::uint32_t>(boot));
+  // The boot (JointController::configure) is the deepest stack of the run; paint again so that the statistics
+  // also show what the running joint (main loop + SysTick + PendSV, all on the main stack) needs. Nothing below
+  // SP is live here and no interrupt is enabled yet.
+  g_boot_stack_bytes = fw::stack::high_water_bytes();
+  out.value("stack_high_water_boot_bytes", g_boot_stack_bytes);
+  fw::stack::paint();
 
   // SysTick above PendSV: priority bytes 0x40 and 0xE0 (the M4 keeps the top 3 bits).
   board::scb_shpr3() = (0x40U << 24) | (0xE0U << 16);
