@@ -3,7 +3,10 @@
 //
 //   lockstep (default): one controller tick per lockstep_tick frame, at the tick's time. System-bus frames are
 //     applied when the tick arrives, with the tick's time (as the in-process loop applies operator events).
-//     With --trace FILE every tick's controller status goes to FILE (controller_trace.hpp).
+//     With --trace FILE every tick's controller status goes to FILE (controller_trace.hpp). With --tick-timeout S
+//     it falls back to the real-time loop (its own clock, from the last tick's time) once S s of wall time pass
+//     without a tick: a killed plant node then ends in the supervisor's safe state, as on a board.
+//     SIGUSR1 prints the counters line (the integration tests compare it with a candump log).
 //   --realtime: its own 1 kHz loop on absolute CLOCK_MONOTONIC deadlines (sleep_until_ns), optionally
 //     SCHED_FIFO (--fifo PRIO) and mlockall (--mlockall); at exit it prints a cyclictest-like wake-up latency
 //     histogram, min / avg / max and the missed deadlines.
@@ -36,7 +39,9 @@ using namespace softjoint;
 namespace proto = protocol;
 
 volatile std::sig_atomic_t g_stop = 0;
+volatile std::sig_atomic_t g_report = 0;  // SIGUSR1: print the counters now (the integration tests read them)
 void on_signal(int) { g_stop = 1; }
+void on_report_signal(int) { g_report = 1; }
 
 struct Options {
   bool realtime = false;
@@ -51,6 +56,10 @@ struct Options {
   bool mlock = false;
   std::string trace;
   double idle_exit_s = 0.0;  // lockstep: exit after this long without a tick once ticks came (0 = never)
+  // lockstep: after this long (wall time) without a tick once ticks came, go on on its own clock, as a board's
+  // timer would: a dead plant node then shows as stale sensors and the supervisor's safe state instead of a
+  // frozen joint (0 = never; the demo leaves it off, a stall would break the determinism).
+  double tick_timeout_s = 0.0;
   bool quiet = false;
   bool spin = false;  // lockstep: busy-wait on the sockets instead of poll() (see bus_endpoint.hpp)
 };
@@ -59,7 +68,7 @@ int usage() {
   std::fprintf(stderr,
                "usage: softjoint_controller_node [--realtime] [--system IF] [--plant IF] [--node N]\n"
                "  [--controller FILE] [--set key=value]... [--telemetry-hz N] [--duration S] [--fifo PRIO]\n"
-               "  [--mlockall] [--trace FILE] [--idle-exit S] [--quiet] [--spin]\n");
+               "  [--mlockall] [--trace FILE] [--idle-exit S] [--tick-timeout S] [--quiet] [--spin]\n");
   return 2;
 }
 
@@ -87,6 +96,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--fifo" && next(&v)) o->fifo_priority = std::atoi(v.c_str());
     else if (a == "--trace" && next(&v)) o->trace = v;
     else if (a == "--idle-exit" && next(&v)) o->idle_exit_s = std::atof(v.c_str());
+    else if (a == "--tick-timeout" && next(&v)) o->tick_timeout_s = std::atof(v.c_str());
     else return false;
   }
   return true;
@@ -103,9 +113,27 @@ class ControllerNode {
       : o_(o), node_(node), system_(system), plant_(plant) {}
 
   int run_lockstep();
-  int run_realtime();
+  // start_us: the controller's time at the first deadline's start (the last lockstep tick's, after a fallback).
+  int run_realtime(uint64_t start_us = 0);
 
  private:
+  // Every frame read from a bus goes through these, so the counters account for the whole bus (the tests compare
+  // them with a candump log of it).
+  bool receive_system(proto::CanFrame* f) {
+    if (system_->receive(f, nullptr, 0) != hal::CanStatus::kOk) return false;
+    ++system_received_;
+    return true;
+  }
+  bool receive_plant(proto::CanFrame* f) {
+    if (plant_->receive(f, nullptr, 0) != hal::CanStatus::kOk) return false;
+    ++plant_received_;
+    return true;
+  }
+  void report_if_asked() {
+    if (!g_report) return;
+    g_report = 0;
+    print_counters();
+  }
   void handle_system(const proto::CanFrame& f, uint64_t now_us) {
     if (node_->on_system_frame(f, now_us) == joint::FrameOutcome::kRefused && trace_.is_open()) {
       closed_loop::OperatorAction action;
@@ -122,7 +150,16 @@ class ControllerNode {
       ++tx_failures_;
     }
     while (node_->pop_tx(&f)) {
-      if (system_->send(f, 0) != hal::CanStatus::kOk) ++tx_failures_;
+      if (system_->send(f, 0) != hal::CanStatus::kOk) {
+        ++tx_failures_;
+        continue;
+      }
+      const uint8_t command = proto::command_of(f.id);
+      if (command == proto::Heartbeat::kCommand) ++sent_heartbeats_;
+      if (command == proto::TelemetryState::kCommand || command == proto::TelemetryControl::kCommand) {
+        ++sent_telemetry_;
+      }
+      ++sent_system_;
     }
   }
   void print_counters() const {
@@ -131,11 +168,16 @@ class ControllerNode {
     std::fprintf(stderr,
                  "[controller] ticks %u, frames %u, accepted %u, refused %u, malformed %u, unknown %u, ignored %u, "
                  "wrong bus %u, params %u (refused %u), tx overflow %u, tx failed %llu, overruns %u; state %s, "
-                 "faults 0x%03x\n",
+                 "faults 0x%03x; system rx %llu (socket dropped %u), plant rx %llu (socket dropped %u), "
+                 "system tx %llu (heartbeat %llu, telemetry %llu)\n",
                  c.ticks, c.frames_received, c.commands_accepted, c.commands_refused, c.malformed_frames,
                  c.unknown_frames, c.ignored_frames, c.wrong_bus_frames, c.param_requests, c.param_refused,
                  c.tx_overflows, static_cast<unsigned long long>(tx_failures_), c.overruns,
-                 joint::to_string(s.state), static_cast<unsigned>(s.latched_faults));
+                 joint::to_string(s.state), static_cast<unsigned>(s.latched_faults),
+                 static_cast<unsigned long long>(system_received_), system_->error_counters().rx_overflows,
+                 static_cast<unsigned long long>(plant_received_), plant_->error_counters().rx_overflows,
+                 static_cast<unsigned long long>(sent_system_), static_cast<unsigned long long>(sent_heartbeats_),
+                 static_cast<unsigned long long>(sent_telemetry_));
   }
 
   const Options& o_;
@@ -144,6 +186,11 @@ class ControllerNode {
   hal::SocketCanBus* plant_;
   nodes::TraceWriter trace_;
   uint64_t tx_failures_ = 0;
+  uint64_t system_received_ = 0;
+  uint64_t plant_received_ = 0;
+  uint64_t sent_system_ = 0;
+  uint64_t sent_heartbeats_ = 0;
+  uint64_t sent_telemetry_ = 0;
 };
 
 int ControllerNode::run_lockstep() {
@@ -158,6 +205,7 @@ int ControllerNode::run_lockstep() {
   pollfd fds[2] = {{system_->native_handle(), POLLIN, 0}, {plant_->native_handle(), POLLIN, 0}};
   hal::MonotonicClock clock;
   int64_t last_tick_ns = clock.now_ns();
+  uint64_t last_tick_us = 0;
   bool flushed = false;
   proto::CanFrame f;
   while (!g_stop) {
@@ -172,13 +220,14 @@ int ControllerNode::run_lockstep() {
       if (r < 0 && errno != EINTR) break;
       if (r == 0) trace_.flush();  // idle: the plant node may be waiting to merge the trace
     }
-    while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) pending.push_back(f);
-    while (plant_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) {
+    report_if_asked();
+    while (receive_system(&f)) pending.push_back(f);
+    while (receive_plant(&f)) {
       node_->on_plant_frame(f);
       uint32_t seq = 0, time_us = 0;
       if (!node_->take_lockstep_tick(&seq, &time_us)) continue;
       // Everything the operator sent before this tick is in the system socket by now (bus_endpoint.hpp).
-      while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) pending.push_back(f);
+      while (receive_system(&f)) pending.push_back(f);
       const uint64_t now_us = time_us;
       for (const proto::CanFrame& p : pending) handle_system(p, now_us);
       pending.clear();
@@ -188,6 +237,15 @@ int ControllerNode::run_lockstep() {
       ticked = true;
       flushed = false;
       last_tick_ns = clock.now_ns();
+      last_tick_us = now_us;
+    }
+    if (ticked && o_.tick_timeout_s > 0 &&
+        static_cast<double>(clock.now_ns() - last_tick_ns) * 1e-9 > o_.tick_timeout_s) {
+      trace_.close();
+      std::fprintf(stderr, "[controller] no lockstep tick for %.2f s: on its own clock from t = %.3f s\n",
+                   o_.tick_timeout_s, static_cast<double>(last_tick_us) * 1e-6);
+      for (const proto::CanFrame& p : pending) handle_system(p, last_tick_us);
+      return run_realtime(last_tick_us);
     }
     if (ticked && o_.idle_exit_s > 0 &&
         static_cast<double>(clock.now_ns() - last_tick_ns) * 1e-9 > o_.idle_exit_s) {
@@ -199,7 +257,7 @@ int ControllerNode::run_lockstep() {
   return 0;
 }
 
-int ControllerNode::run_realtime() {
+int ControllerNode::run_realtime(uint64_t start_us) {
   if (o_.mlock && ::mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
     std::fprintf(stderr, "softjoint_controller_node: mlockall: %s (continuing)\n", std::strerror(errno));
   }
@@ -224,9 +282,10 @@ int ControllerNode::run_realtime() {
     hal::sleep_until_ns(deadline);
     const int64_t wake = clock.now_ns();
     hist.add(wake - deadline);
-    const uint64_t now_us = static_cast<uint64_t>((wake - start_ns) / 1000);
-    while (plant_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) node_->on_plant_frame(f);
-    while (system_->receive(&f, nullptr, 0) == hal::CanStatus::kOk) handle_system(f, now_us);
+    const uint64_t now_us = start_us + static_cast<uint64_t>((wake - start_ns) / 1000);
+    report_if_asked();
+    while (receive_plant(&f)) node_->on_plant_frame(f);
+    while (receive_system(&f)) handle_system(f, now_us);
     const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
     send_outputs(out, 0);
     const int64_t done = clock.now_ns();
@@ -251,6 +310,7 @@ int main(int argc, char** argv) {
   if (!parse(argc, argv, &o)) return usage();
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGUSR1, on_report_signal);
   if (o.controller_file.empty()) {
     o.controller_file = closed_loop::controller_params_path("controller_tuned.ini");
     if (!file_exists(o.controller_file)) o.controller_file = closed_loop::controller_params_path("controller_identified.ini");

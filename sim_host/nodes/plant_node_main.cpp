@@ -136,6 +136,13 @@ class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
   }
   void operator_alive(uint64_t now_us) override { inner_->operator_alive(now_us); }
   joint::TickOutputs tick(const joint::TickInputs& in) override {
+    if (g_stop) {
+      // run_lockstep() has no way to stop early, and a paced run would otherwise go on to its duration: a
+      // signal ends the process here, without logs (the supervisor tests stop the plant so).
+      std::fprintf(stderr, "[plant %s] stopped by a signal at %.3f s simulated\n", label_.c_str(),
+                   static_cast<double>(in.now_us) * 1e-6);
+      std::_Exit(1);
+    }
     if (pace_) hal::sleep_until_ns(start_ns_ + static_cast<int64_t>(in.now_us) * 1000);
     const joint::TickOutputs out = inner_->tick(in);
     if (every_us_ > 0 && in.now_us % every_us_ == 0) {
