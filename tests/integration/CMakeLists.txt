@@ -16,5 +16,8 @@ add_test(NAME integration.socketcan
          COMMAND ${SOFTJOINT_VCAN_RUNNER} vcan --timeout 240 --
                  ${CMAKE_CURRENT_SOURCE_DIR}/socketcan_checks.sh $<TARGET_FILE:socketcan_bus_integration_test>)
 set_tests_properties(integration.socketcan PROPERTIES LABELS integration TIMEOUT 300)
-# tests/integration/nodes (demo path, supervisor paths over the bus) is not registered yet: its checks passed
-# piecewise with release binaries but never end to end under ctest, and its VM runs take 10-25 minutes here.
+# One VM at a time (each wants both cores): see nodes/CMakeLists.txt.
+set_tests_properties(integration.vcan_runner integration.socketcan PROPERTIES RESOURCE_LOCK softjoint_vcan_vm)
+
+# The CAN nodes over the bus: the demo path, can-utils, the supervisor's paths.
+add_subdirectory(nodes)

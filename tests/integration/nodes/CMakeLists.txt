@@ -1,11 +1,28 @@
-# The CAN nodes over SocketCAN (issue 5): one VM boot per test, each grouping its checks.
-set(SOFTJOINT_NODES_BIN $<TARGET_FILE_DIR:softjoint_plant_node>)
+# The CAN nodes over SocketCAN (issue 5), each test one VM boot grouping its checks (see the scripts' headers):
+#   nodes_demo_path   short table1 over the bus, bit-identical to the in-process run
+#   nodes_can_utils   arm / move / disarm with cansend, canplayer replay, garbage, flood, emergency stop, timeout
+#   nodes_supervisor  over-pressure (plant fault injection) and a killed plant node (real time)
+# The node binaries: under the emulated VM the Debug + ASan ones are several times slower (and the real-time
+# check needs a fast tick), so a sanitized build uses the host-release ones, which `./softjoint test` builds first;
+# nodes_test.sh falls back to this build's own when they are missing.
+if(SOFTJOINT_SANITIZE)
+  set(SOFTJOINT_NODES_RELEASE_BIN "${CMAKE_SOURCE_DIR}/build/host-release/sim_host/nodes" CACHE PATH
+      "Release softjoint_plant_node / softjoint_controller_node / softjoint_bus_compare for the nodes integration tests")
+  set(nodes_release_bin ${SOFTJOINT_NODES_RELEASE_BIN})
+else()
+  set(nodes_release_bin $<TARGET_FILE_DIR:softjoint_plant_node>)
+endif()
+set(nodes_own_bin $<TARGET_FILE_DIR:softjoint_plant_node>)
+set(nodes_softjoint ${CMAKE_SOURCE_DIR}/softjoint)
+
 add_test(NAME integration.nodes_demo_path
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_path_test.sh ${CMAKE_SOURCE_DIR}/softjoint ${SOFTJOINT_NODES_BIN}
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/demo_path_test.sh ${nodes_softjoint} ${nodes_release_bin} ${nodes_own_bin}
                  ${CMAKE_CURRENT_BINARY_DIR}/demo_path)
-set_tests_properties(integration.nodes_demo_path PROPERTIES LABELS integration TIMEOUT 900)
-add_test(NAME integration.nodes_supervisor
-         COMMAND ${CMAKE_SOURCE_DIR}/softjoint vcan --timeout 1400 --
-                 ${CMAKE_CURRENT_SOURCE_DIR}/supervisor_checks.sh ${SOFTJOINT_NODES_BIN}
-                 ${CMAKE_CURRENT_BINARY_DIR}/supervisor)
-set_tests_properties(integration.nodes_supervisor PROPERTIES LABELS integration TIMEOUT 1500)
+foreach(name can_utils supervisor)
+  add_test(NAME integration.nodes_${name}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/nodes_test.sh ${nodes_softjoint} ${nodes_release_bin} ${nodes_own_bin}
+                   ${CMAKE_CURRENT_BINARY_DIR}/${name} ${CMAKE_CURRENT_SOURCE_DIR}/${name}_checks.sh)
+endforeach()
+# One VM at a time: each wants both cores, and two at once make the real-time check miss its deadlines.
+set_tests_properties(integration.nodes_demo_path integration.nodes_can_utils integration.nodes_supervisor
+                     PROPERTIES LABELS integration TIMEOUT 480 RESOURCE_LOCK softjoint_vcan_vm)
