@@ -143,6 +143,43 @@ TEST(MpcSolve, HardConstraintsHoldAtEveryIterationCap) {
   }
 }
 
+// The warm start shifts the active set by one stage and repeats the last stage, so a full set (2T rows) can
+// come back with more than 2T rows marked active; the solver must cut it down and still reach the optimum.
+// Repeated solves of random instances with many active rows (tight and impossible angle limits, rate limits)
+// exercise that; the sanitizers catch any out-of-bounds index.
+TEST(MpcSolve, WarmStartFromLargeActiveSetsMatchesAColdSolve) {
+  std::mt19937 rng(77u);
+  MpcSettings warm;
+  warm.max_iterations = 2000;
+  MpcSettings cold = warm;
+  cold.warm_start = false;
+  int compared = 0;
+  int many_iterations = 0;
+  for (int i = 0; i < 40; ++i) {
+    const Problem p = mpc_test::random_problem(rng, 1.0 / 300.0, 20);
+    MpcSolver<double, 20> a;
+    MpcSolver<double, 20> b;
+    ASSERT_EQ(a.configure(p.model, p.weights, p.limits, warm), ConfigStatus::kOk);
+    ASSERT_EQ(b.configure(p.model, p.weights, p.limits, cold), ConfigStatus::kOk);
+    const auto r = to_reference<double>(p);
+    model::StateVector<double> x = p.x0;
+    model::InputVector<double> u = p.previous_input;
+    for (int k = 0; k < 3; ++k) {
+      const auto& sa = a.solve(x, u, r);
+      const auto& sb = b.solve(x, u, r);
+      ASSERT_EQ(sb.status, SolveStatus::kSolved) << "instance " << i << " step " << k;
+      ASSERT_EQ(sa.status, SolveStatus::kSolved) << "instance " << i << " step " << k;
+      EXPECT_NEAR(sa.objective, sb.objective, 1e-7 * (1.0 + std::fabs(sb.objective))) << "instance " << i;
+      many_iterations += sb.iterations >= 30;
+      ++compared;
+      u = sb.first_input;
+      x = p.model.step(x, u);
+    }
+  }
+  EXPECT_EQ(compared, 120);
+  EXPECT_GT(many_iterations, 5);  // the instances do drive large active sets
+}
+
 TEST(MpcSolve, WarmStartGivesTheSameSolutionWithFewerIterations) {
   const auto m = mpc_test::scenario_model(1.0 / 300.0);
   MpcSettings warm;

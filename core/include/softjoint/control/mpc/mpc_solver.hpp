@@ -338,9 +338,17 @@ class MpcSolverCore {
     shift(0, kN, kNu);
     shift(kN, kN, kNu);
     shift(2 * kN, T, 1);
+    // The repeated last stage can push the count past kN (a full set plus a copy): at most kN rows can be
+    // independent, the rest start free.
     n_active_ = 0;
     for (int i = 0; i < kRows; ++i) {
-      if (role_[ix(i)] == kRoleActive) active_[ix(n_active_++)] = i;
+      if (role_[ix(i)] != kRoleActive) continue;
+      if (n_active_ < kN) {
+        active_[ix(n_active_++)] = i;
+      } else {
+        role_[ix(i)] = kRoleFree;
+        y_(i) = Scalar(0);
+      }
     }
   }
 
