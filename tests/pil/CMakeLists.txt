@@ -3,7 +3,7 @@
 #   pil.python_can_slcan     python-can's slcan interface talks to the emulated board (version, heartbeat,
 #                            version and parameter replies, statistics on close)
 #   pil.closed_loop_short    lockstep closed loop with the plant node over SLCAN, steps_short cut to 5 s (one
-#                            step; ~60 s of wall time, the full table1 takes ~11 min and runs in
+#                            step; 25-40 s of wall time here, the full table1 takes ~12 min and runs in
 #                            `./softjoint bench firmware`), metrics against the in-process references
 #   pil.no_heap              the image links no malloc, new or exception runtime
 find_program(SOFTJOINT_QEMU_ARM qemu-system-arm REQUIRED)
