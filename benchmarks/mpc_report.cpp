@@ -36,12 +36,13 @@ double percentile(std::vector<double> v, double q) {
   return v[std::min(i, v.size() - 1)];
 }
 
-template <typename Scalar>
+// Work: the solver's internal precision (float32 throughout is what the controller and the firmware run).
+template <typename Scalar, typename Work = Scalar>
 Timing time_scenario(double dt) {
-  MpcSolver<Scalar, 20> solver;
+  MpcSolver<Scalar, 20, Work> solver;
   (void)solver.configure(softjoint::mpc_test::scenario_model(dt), {}, {}, MpcSettings{});
   Timing t{};
-  const auto trace = softjoint::bench::record_trace<MpcSolver<Scalar, 20>, Scalar>(&solver, dt, 2.0, &t.iae);
+  const auto trace = softjoint::bench::record_trace<MpcSolver<Scalar, 20, Work>, Scalar>(&solver, dt, 2.0, &t.iae);
   std::vector<double> us(trace.size(), 1e300);
   std::vector<double> its(trace.size(), 0.0);
   // Three replays of the same warm-start sequence; each solve keeps its fastest time (the machine is shared).
@@ -81,6 +82,7 @@ double exact_iae(double dt) {
       });
 }
 
+template <typename Work>
 void gaps(std::vector<double>* out, int* capped) {
   std::mt19937 rng(1234u);
   for (int i = 0; i < 500; ++i) {
@@ -89,7 +91,7 @@ void gaps(std::vector<double>* out, int* capped) {
     if (!exact.converged) continue;
     MpcSettings s;
     s.max_iterations = 2000;
-    MpcSolver<float, 20> solver;
+    MpcSolver<float, 20, Work> solver;
     (void)solver.configure(p.model, p.weights, p.limits, s);
     softjoint::control::mpc::Reference<float, 20> r;
     for (size_t k = 0; k < r.size(); ++k) {
@@ -98,7 +100,7 @@ void gaps(std::vector<double>* out, int* capped) {
     }
     const auto& sol = solver.solve(p.x0.cast<float>(), p.previous_input.cast<float>(), r);
     *capped += sol.status != SolveStatus::kSolved;
-    out->push_back((softjoint::mpc_test::evaluate_cost(p, sol.inputs.cast<double>()) - exact.objective) /
+    out->push_back((softjoint::mpc_test::evaluate_cost(p, sol.inputs.template cast<double>()) - exact.objective) /
                    exact.objective);
   }
 }
@@ -116,7 +118,7 @@ void print_timing(FILE* f, const char* name, const Timing& t, bool last) {
 int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "solves") == 0) {
     const int n = std::atoi(argv[2]);
-    MpcSolver<float, 20> solver;
+    MpcSolver<float, 20, float> solver;
     (void)solver.configure(softjoint::mpc_test::scenario_model(1.0 / 300.0), {}, {}, MpcSettings{});
     int k = 0;
     double sink = 0.0;
@@ -139,29 +141,39 @@ int main(int argc, char** argv) {
   }
   const Timing f300 = time_scenario<float>(1.0 / 300.0);
   const Timing f1k = time_scenario<float>(1e-3);
+  const Timing fd300 = time_scenario<float, double>(1.0 / 300.0);
   const Timing d300 = time_scenario<double>(1.0 / 300.0);
   const Timing d1k = time_scenario<double>(1e-3);
   std::vector<double> g;
   int capped = 0;
-  gaps(&g, &capped);
+  gaps<float>(&g, &capped);
+  std::vector<double> gd;
+  int capped_d = 0;
+  gaps<double>(&gd, &capped_d);
   const double iae_exact = exact_iae(1.0 / 300.0);
   FILE* f = std::fopen(argv[2], "w");
   if (f == nullptr) return 1;
   std::fprintf(f, "{\n  \"scenario\": \"paper steps -60..60..-60 deg, 2 s each, discrete model as plant, T = 20\",\n");
+  std::fprintf(f, "  \"solver\": \"MpcSolver<float, 20, float> (float32 throughout, as in JointController and the firmware)\",\n");
   std::fprintf(f, "  \"host_median_us\": %.3f,\n  \"host_p99_us\": %.3f,\n  \"host_max_us\": %.3f,\n", f300.median_us,
                f300.p99_us, f300.max_us);
   std::fprintf(f, "  \"iterations_median\": %d,\n  \"iterations_max\": %d,\n", f300.iterations_median,
                f300.iterations_max);
   std::fprintf(f, "  \"objective_gap_median\": %.3e,\n  \"objective_gap_max\": %.3e,\n", percentile(g, 0.5),
                percentile(g, 1.0));
-  std::fprintf(f, "  \"objective_instances\": %zu,\n  \"objective_instances_at_cap\": %d,\n", g.size(), capped);
+  std::fprintf(f, "  \"objective_gap_p95\": %.3e,\n", percentile(g, 0.95));
+  std::fprintf(f, "  \"objective_instances\": %zu,\n  \"objective_instances_not_solved\": %d,\n", g.size(), capped);
+  std::fprintf(f, "  \"objective_gap_double_internals_median\": %.3e,\n  \"objective_gap_double_internals_max\": %.3e,\n"
+                  "  \"objective_double_internals_not_solved\": %d,\n", percentile(gd, 0.5), percentile(gd, 1.0), capped_d);
   std::fprintf(f, "  \"iae_ratio_vs_exact\": %.6f,\n", f300.iae / iae_exact);
   std::fprintf(f, "  \"configs\": {\n");
   print_timing(f, "float_300Hz", f300, false);
   print_timing(f, "float_1kHz", f1k, false);
+  print_timing(f, "float_double_internals_300Hz", fd300, false);
   print_timing(f, "double_300Hz", d300, false);
   print_timing(f, "double_1kHz", d1k, true);
   std::fprintf(f, "  },\n");
+  // The Cortex-M4F figures come from fw_mpc_icount in QEMU; ./softjoint bench mpc fills them in.
   std::fprintf(f, "  \"m4f_median_instructions\": null,\n  \"m4f_max_instructions\": null,\n"
                   "  \"m4f_tick_instructions\": null\n}\n");
   std::fclose(f);

@@ -7,3 +7,9 @@ target_link_libraries(softjoint_core PUBLIC softjoint_eigen)
 # Eigen must never reach for the heap in core; on the host the tests also arm Eigen's run-time check.
 target_compile_definitions(softjoint_core PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=16384)
 softjoint_project_warnings(softjoint_core)
+# The firmware is built for size (-Os), but at -Os Eigen's small fixed-size products stay out-of-line calls and
+# the MPC solve costs about 3x the instructions of -O2 (measured with callgrind on the closed-loop scenario). The
+# file that instantiates the solver for the firmware is compiled for speed.
+if(CMAKE_CROSSCOMPILING)
+  set_source_files_properties(src/joint/joint_controller.cpp PROPERTIES COMPILE_OPTIONS -O2)
+endif()

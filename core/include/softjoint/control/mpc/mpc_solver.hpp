@@ -316,13 +316,8 @@ class MpcSolverCore {
     upper_.template segment<kNu>(kN) += u_prev * inv_ps;
     lower_.template tail<T>() = Eigen::Matrix<Scalar, T, 1>::Constant(theta_min_) - theta_free_;
     upper_.template tail<T>() = Eigen::Matrix<Scalar, T, 1>::Constant(theta_max_) - theta_free_;
-    // u_free = -H^-1 gradient (packed symmetric product).
-    for (int r = 0; r < kN; ++r) {
-      Scalar v = Scalar(0);
-      for (int c = 0; c <= r; ++c) v += hinv_[packed(r, c)] * gradient_(c);
-      for (int c = r + 1; c < kN; ++c) v += hinv_[packed(c, r)] * gradient_(c);
-      u_free_(r) = -v;
-    }
+    multiply_hinv(gradient_, &u_free_);
+    u_free_ = -u_free_;
   }
 
   // The previous active set (roles, sides and saturated multipliers), one stage later; the last stage repeats
@@ -358,10 +353,33 @@ class MpcSolverCore {
     auto d = out->template segment<kN>(kN);
     d.template head<kNu>() = v.template head<kNu>();
     d.template tail<kN - kNu>() = v.template tail<kN - kNu>() - v.template head<kN - kNu>();
-    for (int k = 0; k < T; ++k) {
-      Scalar theta = Scalar(0);
-      for (int col = 0; col < kNu * (k + 1); ++col) theta += angle_entry(k, col) * v(col);
-      (*out)(2 * kN + k) = theta;
+    for (int k = 0; k < T; ++k) (*out)(2 * kN + k) = angle_row_dot(k, v);
+  }
+
+  // G row k times v: sum_{j <= k} g_{k-j}' v[j] (the Toeplitz structure, no table of G).
+  Scalar angle_row_dot(int k, const Vec& v) const {
+    Scalar theta = Scalar(0);
+    const Scalar* g = angle_impulse_.data();
+    for (int j = 0; j <= k; ++j) {
+      const int lag = kNu * (k - j);
+      for (int c = 0; c < kNu; ++c) theta += g[lag + c] * v(kNu * j + c);
+    }
+    return theta;
+  }
+
+  // out = H^-1 x (packed symmetric, one pass over the triangle).
+  void multiply_hinv(const Vec& x, Vec* out) const {
+    out->setZero();
+    const Scalar* h = hinv_.data();
+    for (int r = 0; r < kN; ++r) {
+      const Scalar xr = x(r);
+      Scalar acc = Scalar(0);
+      for (int c = 0; c < r; ++c, ++h) {
+        acc += *h * x(c);
+        (*out)(c) += *h * xr;
+      }
+      (*out)(r) += acc + *h * xr;
+      ++h;
     }
   }
 
@@ -384,9 +402,11 @@ class MpcSolverCore {
   }
   // v += coef h_j
   void add_h(int j, Scalar coef, Vec* v) const {
-    auto add_column = [&](int q, Scalar f) {
-      for (int p = 0; p < q; ++p) (*v)(p) += f * hinv_[packed(q, p)];
-      for (int p = q; p < kN; ++p) (*v)(p) += f * hinv_[packed(p, q)];
+    auto add_column = [&](int q, Scalar f) {  // row q's part is contiguous, the rest strides down column q
+      const Scalar* row = &hinv_[packed(q, 0)];
+      for (int p = 0; p < q; ++p) (*v)(p) += f * row[p];
+      size_t at = packed(q, q);
+      for (int p = q; p < kN; at += ix(p + 1), ++p) (*v)(p) += f * hinv_[at];
     };
     if (j < kN) {
       add_column(j, coef);
@@ -428,9 +448,10 @@ class MpcSolverCore {
   Scalar forward_column(int target, signed char s) {
     for (int r = 0; r < n_active_; ++r) {
       const int i = active_[ix(r)];
+      const Scalar* row = &factor_[packed(r, 0)];
       Scalar v = signed_w(i, target, s);
-      for (int k = 0; k < r; ++k) v -= l_at(r, k) * z_[ix(k)];
-      z_[ix(r)] = v / l_at(r, r);
+      for (int k = 0; k < r; ++k) v -= row[k] * z_[ix(k)];
+      z_[ix(r)] = v / row[r];
     }
     Scalar schur = w_entry(target, target);
     for (int r = 0; r < n_active_; ++r) schur -= z_[ix(r)] * z_[ix(r)];
@@ -440,15 +461,17 @@ class MpcSolverCore {
   void backward(std::array<Scalar, kN>* x) {
     for (int r = n_active_ - 1; r >= 0; --r) {
       Scalar v = (*x)[ix(r)];
-      for (int k = r + 1; k < n_active_; ++k) v -= l_at(k, r) * (*x)[ix(k)];
-      (*x)[ix(r)] = v / l_at(r, r);
+      size_t at = packed(r + 1, r);  // down column r: the offset grows by the row length
+      for (int k = r + 1; k < n_active_; at += ix(k + 1), ++k) v -= factor_[at] * (*x)[ix(k)];
+      (*x)[ix(r)] = v / factor_[packed(r, r)];
     }
   }
   void forward(std::array<Scalar, kN>* x) {
     for (int r = 0; r < n_active_; ++r) {
+      const Scalar* row = &factor_[packed(r, 0)];
       Scalar v = (*x)[ix(r)];
-      for (int k = 0; k < r; ++k) v -= l_at(r, k) * (*x)[ix(k)];
-      (*x)[ix(r)] = v / l_at(r, r);
+      for (int k = 0; k < r; ++k) v -= row[k] * (*x)[ix(k)];
+      (*x)[ix(r)] = v / row[r];
     }
   }
   // A row whose Schur complement is below dependent_pivot_ of its diagonal depends (numerically) on the set.
@@ -473,15 +496,18 @@ class MpcSolverCore {
       const Scalar cs = a / norm;
       const Scalar sn = b / norm;
       for (int i = k + 1; i < n_active_; ++i) {
-        const Scalar x = l_at(i, k);
-        const Scalar z = l_at(i, k + 1);
-        l_at(i, k) = cs * x + sn * z;
-        l_at(i, k + 1) = -sn * x + cs * z;
+        Scalar* row = &factor_[packed(i, 0)];
+        const Scalar x = row[k];
+        const Scalar z = row[k + 1];
+        row[k] = cs * x + sn * z;
+        row[k + 1] = -sn * x + cs * z;
       }
     }
     // Old row i (> r) now lives in columns 0..i-1: it becomes row i - 1.
     for (int i = r + 1; i < n_active_; ++i) {
-      for (int c = 0; c < i; ++c) l_at(i - 1, c) = l_at(i, c);
+      Scalar* to = &factor_[packed(i - 1, 0)];
+      const Scalar* from = &factor_[packed(i, 0)];
+      for (int c = 0; c < i; ++c) to[c] = from[c];
       active_[ix(i - 1)] = active_[ix(i)];
     }
     --n_active_;  // the new diagonals are the rotations' norms: positive
@@ -510,15 +536,19 @@ class MpcSolverCore {
       if (role_[ix(i)] != kRoleSaturated) y_(i) = Scalar(0);
     }
     refactor();
+    bool saturation_changed = true;
     for (int guard = 0; guard <= kRows; ++guard) {
-      primal_from_dual();
+      // a_ under the saturated rows' multipliers alone (the equality rows' still zero).
+      if (saturation_changed) primal_from_dual();
+      saturation_changed = false;
       if (n_active_ == 0) return a_.allFinite();
       for (int r = 0; r < n_active_; ++r) z_[ix(r)] = signed_gap(active_[ix(r)]);
       forward(&z_);
       backward(&z_);
+      // The most negative multiplier's row leaves, then the rest are solved again (dropping every wrong-sign
+      // row at once was measured: cheaper per loop, but it loses rows that belong and costs more dual steps).
       int worst = -1;
       Scalar worst_value = Scalar(0);
-      bool saturated = false;
       for (int r = 0; r < n_active_; ++r) {
         if (!std::isfinite(z_[ix(r)])) return false;
         if (z_[ix(r)] < worst_value) {
@@ -537,10 +567,10 @@ class MpcSolverCore {
           role_[ix(i)] = kRoleSaturated;
           y_(i) = Scalar(side_[ix(i)]) * penalty_scaled_;
           remove_row(r);
-          saturated = true;
+          saturation_changed = true;
         }
       }
-      if (saturated) continue;
+      if (saturation_changed) continue;
       for (int r = 0; r < n_active_; ++r) {
         const int i = active_[ix(r)];
         y_(i) = Scalar(side_[ix(i)]) * z_[ix(r)];
@@ -562,12 +592,7 @@ class MpcSolverCore {
       cost_gradient(u_, &residual_);
       add_a_transpose(y_, &residual_);
       // v = H^-1 r; the equality multipliers' correction solves W~ d_mu = r_E - S A_E v.
-      for (int r = 0; r < kN; ++r) {
-        Scalar v = Scalar(0);
-        for (int c = 0; c <= r; ++c) v += hinv_[packed(r, c)] * residual_(c);
-        for (int c = r + 1; c < kN; ++c) v += hinv_[packed(c, r)] * residual_(c);
-        step_(r) = v;
-      }
+      multiply_hinv(residual_, &step_);
       for (int r = 0; r < n_active_; ++r) {
         const int i = active_[ix(r)];
         z_[ix(r)] = signed_gap(i) - Scalar(side_[ix(i)]) * row_dot(i, step_);
@@ -621,10 +646,7 @@ class MpcSolverCore {
       const int p = i - kN;
       return p >= kNu ? v(p) - v(p - kNu) : v(p);
     }
-    const int k = i - 2 * kN;
-    Scalar s = Scalar(0);
-    for (int col = 0; col < kNu * (k + 1); ++col) s += angle_entry(k, col) * v(col);
-    return s;
+    return angle_row_dot(i - 2 * kN, v);
   }
 
   // out += A' w
@@ -633,10 +655,13 @@ class MpcSolverCore {
     const auto rate = w.template segment<kN>(kN);
     *out += rate;
     out->template head<kN - kNu>() -= rate.template tail<kN - kNu>();
-    for (int col = 0; col < kN; ++col) {
-      Scalar s = Scalar(0);
-      for (int k = col / kNu; k < T; ++k) s += angle_entry(k, col) * w(2 * kN + k);
-      (*out)(col) += s;
+    for (int j = 0; j < T; ++j) {
+      for (int c = 0; c < kNu; ++c) {
+        Scalar s = Scalar(0);
+        const Scalar* g = &angle_impulse_[ix(c)];  // g_{k-j}, k = j..T-1
+        for (int k = j; k < T; ++k, g += kNu) s += *g * w(2 * kN + k);
+        (*out)(kNu * j + c) += s;
+      }
     }
   }
 
