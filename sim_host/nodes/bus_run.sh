@@ -1,14 +1,18 @@
 #!/usr/bin/env bash
-# bus_run.sh BIN_DIR OUT_DIR SCENARIO [--duration S] [--progress S] VARIANT...
+# bus_run.sh BIN_DIR OUT_DIR SCENARIO [--duration S] [--progress S] [--raw-logs] VARIANT...
 # Runs SCENARIO over vcan0/vcan1 in lockstep, once per VARIANT (mpc4, mpc2, mpc4_paper_model): a fresh
 # controller node (with --trace) and the plant node, which merges the trace and writes
 # OUT_DIR/SCENARIO_VARIANT.{csv,json,exact}. Meant to run under `./softjoint vcan --`.
+# --raw-logs: the plant node writes OUT_DIR/SCENARIO_VARIANT.raw instead and the caller makes the outputs from it
+# and the trace with softjoint_bus_finish, outside the VM (where that takes a fraction of the time).
 set -euo pipefail
 bin="$1"; out="$2"; scenario="$3"; shift 3
 extra=()
+raw_logs=0
 while [ "$#" -gt 0 ]; do
   case "$1" in
     --duration|--progress) extra+=("$1" "$2"); shift 2 ;;
+    --raw-logs) raw_logs=1; shift ;;
     *) break ;;
   esac
 done
@@ -28,7 +32,13 @@ for variant in "$@"; do
     *) echo "bus_run.sh: unknown variant $variant" >&2; exit 2 ;;
   esac
   trace="$out/${scenario}_${variant}.trace"
-  "${pin[@]}" "$bin/softjoint_controller_node" --lockstep --trace "$trace" --idle-exit 3 ${SOFTJOINT_BUS_SPIN:+--spin} "${sets[@]}" \
+  # The controller writes its trace as it goes, a line per tick: into memory (tmpfs), moved to OUT_DIR at the end
+  # (under the VM, OUT_DIR is on 9p, where many small writes are slow).
+  live_trace="$trace"
+  [ -d /dev/shm ] && [ -w /dev/shm ] && live_trace="$(mktemp /dev/shm/bus_run_trace.XXXXXX)"
+  outputs=(--controller-trace "$live_trace" --exact-log "$out/${scenario}_${variant}.exact")
+  [ "$raw_logs" = 1 ] && outputs=(--raw-log "$out/${scenario}_${variant}.raw")
+  "${pin[@]}" "$bin/softjoint_controller_node" --lockstep --trace "$live_trace" --idle-exit 3 ${SOFTJOINT_BUS_SPIN:+--spin} "${sets[@]}" \
     >"$out/controller_${variant}.log" 2>&1 &
   ctl=$!
   # The controller's sockets must be bound before the first frame: it says so once they are.
@@ -38,12 +48,13 @@ for variant in "$@"; do
     sleep 0.05
   done
   if ! "${pin[@]}" "$bin/softjoint_plant_node" --lockstep --scenario "$scenario" --mode "$mode" --variant "$variant" \
-      --out "$out" "${extra[@]}" --controller-trace "$trace" --exact-log "$out/${scenario}_${variant}.exact" \
+      --out "$out" "${extra[@]}" "${outputs[@]}" \
       --timeout 20 ${SOFTJOINT_BUS_SPIN:+--spin}; then
     status=1
   fi
   kill -TERM "$ctl" 2>/dev/null || true
   wait "$ctl" || true
+  [ "$live_trace" = "$trace" ] || { mv "$live_trace" "$trace" && chmod 644 "$trace"; }
   cat "$out/controller_${variant}.log" >&2
 done
 exit "$status"

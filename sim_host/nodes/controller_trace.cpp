@@ -1,8 +1,9 @@
 #include "controller_trace.hpp"
 
-#include <cinttypes>
+#include <cerrno>
 #include <cmath>
 #include <cstring>
+#include <type_traits>
 
 namespace softjoint::nodes {
 
@@ -28,7 +29,7 @@ TraceWriter::~TraceWriter() { close(); }
 
 bool TraceWriter::open(const std::string& path, std::string* error) {
   close();
-  file_ = std::fopen(path.c_str(), "w");
+  file_ = std::fopen(path.c_str(), "wb");
   if (file_ == nullptr) {
     *error = "cannot write " + path + ": " + std::strerror(errno);
     return false;
@@ -36,19 +37,24 @@ bool TraceWriter::open(const std::string& path, std::string* error) {
   return true;
 }
 
+// Binary records, a tag byte then the struct: printing 9 digits per float per tick was a measurable part of the
+// controller node's tick under the emulated VM. Same machine only, like the raw run log.
+namespace {
+constexpr char kRowTag = 'T';
+constexpr char kRefusalTag = 'R';
+static_assert(std::is_trivially_copyable_v<TraceRow> && std::is_trivially_copyable_v<closed_loop::Refusal>);
+}  // namespace
+
 void TraceWriter::row(const TraceRow& r) {
   if (file_ == nullptr) return;
-  std::fprintf(file_, "T %" PRIu64 " %.9g %.9g %.9g %.9g %.9g %.9g %.9g %d %d %d %d %d\n", r.now_us,
-               static_cast<double>(r.theta_goal_rad), static_cast<double>(r.stiffness_pressure_kPa),
-               static_cast<double>(r.theta_estimate_rad), static_cast<double>(r.thetadot_estimate_rad_per_s),
-               static_cast<double>(r.gyro_bias_estimate_rad_per_s), static_cast<double>(r.desired_pressure_kPa[0]),
-               static_cast<double>(r.desired_pressure_kPa[1]), r.state, r.mode, r.faults, r.mpc_iterations,
-               r.mpc_ran);
+  std::fputc(kRowTag, file_);
+  std::fwrite(&r, sizeof r, 1, file_);
 }
 
 void TraceWriter::refusal(const closed_loop::Refusal& r) {
   if (file_ == nullptr) return;
-  std::fprintf(file_, "R %" PRIu64 " %d %d\n", r.at_us, static_cast<int>(r.action), static_cast<int>(r.status));
+  std::fputc(kRefusalTag, file_);
+  std::fwrite(&r, sizeof r, 1, file_);
 }
 
 void TraceWriter::flush() {
@@ -61,48 +67,31 @@ void TraceWriter::close() {
 }
 
 bool read_trace(const std::string& path, Trace* trace, std::string* error) {
-  std::FILE* f = std::fopen(path.c_str(), "r");
+  std::FILE* f = std::fopen(path.c_str(), "rb");
   if (f == nullptr) {
     *error = "cannot read " + path + ": " + std::strerror(errno);
     return false;
   }
   trace->rows.clear();
   trace->refusals.clear();
-  char line[512];
-  int line_no = 0;
   bool ok = true;
-  while (std::fgets(line, sizeof line, f) != nullptr) {
-    ++line_no;
-    if (line[0] == 'T') {
+  long record = 0;
+  for (int tag; ok && (tag = std::fgetc(f)) != EOF; ++record) {
+    if (tag == kRowTag) {
       TraceRow r;
-      double g = 0, ps = 0, est = 0, rate = 0, bias = 0, d0 = 0, d1 = 0;
-      if (std::sscanf(line, "T %" SCNu64 " %lf %lf %lf %lf %lf %lf %lf %d %d %d %d %d", &r.now_us, &g, &ps, &est,
-                      &rate, &bias, &d0, &d1, &r.state, &r.mode, &r.faults, &r.mpc_iterations, &r.mpc_ran) != 13) {
-        ok = false;
-        break;
-      }
-      r.theta_goal_rad = static_cast<float>(g);
-      r.stiffness_pressure_kPa = static_cast<float>(ps);
-      r.theta_estimate_rad = static_cast<float>(est);
-      r.thetadot_estimate_rad_per_s = static_cast<float>(rate);
-      r.gyro_bias_estimate_rad_per_s = static_cast<float>(bias);
-      r.desired_pressure_kPa[0] = static_cast<float>(d0);
-      r.desired_pressure_kPa[1] = static_cast<float>(d1);
-      trace->rows.push_back(r);
-    } else if (line[0] == 'R') {
+      ok = std::fread(&r, sizeof r, 1, f) == 1;
+      if (ok) trace->rows.push_back(r);
+    } else if (tag == kRefusalTag) {
       closed_loop::Refusal r;
-      int action = 0, status = 0;
-      if (std::sscanf(line, "R %" SCNu64 " %d %d", &r.at_us, &action, &status) != 3) {
-        ok = false;
-        break;
-      }
-      r.action = static_cast<closed_loop::OperatorAction>(action);
-      r.status = static_cast<joint::CommandStatus>(status);
-      trace->refusals.push_back(r);
+      ok = std::fread(&r, sizeof r, 1, f) == 1;
+      if (ok) trace->refusals.push_back(r);
+    } else {
+      ok = false;
     }
   }
   std::fclose(f);
-  if (!ok) *error = path + " line " + std::to_string(line_no) + ": malformed";
+  // A record cut short is what a trace still being written looks like: the plant node retries.
+  if (!ok) *error = path + " record " + std::to_string(record) + ": malformed or incomplete";
   return ok;
 }
 

@@ -1,8 +1,9 @@
 #pragma once
 // The controller node's per-tick trace: what the in-process log takes from the controller (its status and
-// outputs) but the bus does not carry at full precision. In lockstep the controller node writes one line per
+// outputs) but the bus does not carry at full precision. In lockstep the controller node writes one record per
 // tick; the plant node merges the file into its log after the run, so the bus run's CSV has the same columns,
-// exact, as the in-process one. Floats are written with 9 significant digits (exact for float32).
+// exact, as the in-process one. The file is binary (a tag byte and the struct per record, exact; the same
+// machine reads it).
 
 #include <cstdint>
 #include <cstdio>

@@ -25,6 +25,7 @@
 #include "controller_trace.hpp"
 #include "exact_log.hpp"
 #include "operator_frames.hpp"
+#include "run_log_file.hpp"
 #include "plant_params.hpp"
 #include "runner.hpp"
 #include "scenarios.hpp"
@@ -59,6 +60,7 @@ struct Options {
   std::string out_dir = ".";
   std::string controller_trace;
   std::string exact_log;
+  std::string raw_log;  // write the log as it is and stop: softjoint_bus_finish makes the outputs (natively)
   int csv_decimation = 1;
   double progress_s = 0.0;
   double timeout_s = 10.0;
@@ -73,6 +75,7 @@ int usage() {
                "usage: softjoint_plant_node [--realtime] [--scenario NAME|idle] [--mode mpc4|mpc2|N] [--variant NAME]\n"
                "  [--duration S] [--system IF] [--plant IF] [--slcan tcp:HOST:PORT] [--node N] [--plant-file F] [--plant-set k=v]...\n"
                "  [--fault 'TYPE CH START_S DUR_S MAG']... [--seed N] [--out DIR] [--controller-trace FILE] [--exact-log FILE]\n"
+               "  [--raw-log FILE]\n"
                "  [--csv-decimation N] [--progress S] [--timeout S] [--no-operator] [--spin] [--pace]\n");
   return 2;
 }
@@ -106,6 +109,7 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--out" && next(&v)) o->out_dir = v;
     else if (a == "--controller-trace" && next(&v)) o->controller_trace = v;
     else if (a == "--exact-log" && next(&v)) o->exact_log = v;
+    else if (a == "--raw-log" && next(&v)) o->raw_log = v;
     else if (a == "--csv-decimation" && next(&v)) o->csv_decimation = std::atoi(v.c_str());
     else if (a == "--progress" && next(&v)) o->progress_s = std::atof(v.c_str());
     else if (a == "--timeout" && next(&v)) o->timeout_s = std::atof(v.c_str());
@@ -351,6 +355,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "[plant %s] %zu ticks, %llu frames sent, %.2f s wall\n", o.variant.c_str(), log.rows.size(),
                  static_cast<unsigned long long>(bus.frames_sent()),
                  static_cast<double>(clock.now_ns() - t0) * 1e-9);
+  }
+  if (!o.raw_log.empty()) {
+    // The trace merge, CSV, exact log and summary happen in softjoint_bus_finish, from this file.
+    if (!nodes::write_run_log(log, o.raw_log, &error)) {
+      std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
+      return 1;
+    }
+    return 0;
   }
   if (!o.controller_trace.empty()) {
     // The controller flushes its trace when the bus goes quiet: retry until its last tick is in the file.

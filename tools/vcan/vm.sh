@@ -4,6 +4,7 @@
 # CMD's stdout and stderr stream through live; the exit status is CMD's (124 on timeout, like timeout(1));
 # 125 means the VM itself failed, with its console log on stderr. TIMEOUT_S 0 means none.
 # Tunables: SOFTJOINT_VCAN_KERNEL (a vmlinuz), SOFTJOINT_VCAN_MEM_MB (1024), SOFTJOINT_VCAN_SMP (2),
+# SOFTJOINT_VCAN_APPEND (more kernel arguments),
 # SOFTJOINT_VCAN_CPU (max), SOFTJOINT_VCAN_ACCEL (tcg), SOFTJOINT_VCAN_KEEP=1 keeps the run directory (console
 # and guest logs), SOFTJOINT_VCAN_VERBOSE=1 prints the guest's log (boot and command times, in guest uptime s).
 set -euo pipefail
@@ -84,11 +85,14 @@ smp="${SOFTJOINT_VCAN_SMP:-2}"
 # 10-20x slower than the host. SOFTJOINT_VCAN_ACCEL=kvm opts in on machines where KVM works.
 accel="${SOFTJOINT_VCAN_ACCEL:-tcg}"
 [ "$accel" = tcg ] && [ "$smp" -gt 1 ] && accel=tcg,thread=multi
+# tsc=reliable: the kernel's TSC sync check fails under TCG with 2 vCPUs and falls back to the HPET, which
+# makes every clock_gettime() a system call and an emulated MMIO read (the nodes read the clock every tick);
+# TCG's TSC comes from one host clock, so it is consistent across the vCPUs.
 qemu_args=(
   -accel "$accel" -M pc -cpu "${SOFTJOINT_VCAN_CPU:-max}" -smp "$smp" -m "${SOFTJOINT_VCAN_MEM_MB:-1024}"
   -nodefaults -no-user-config -display none -no-reboot
   -kernel "$boot_image" -initrd "$initrd"
-  -append "console=ttyS0 quiet loglevel=0 panic=-1 mitigations=off softjoint.run=$run softjoint.cache=${SOFTJOINT_VCAN_9P_CACHE:-mmap}"
+  -append "console=ttyS0 quiet loglevel=0 panic=-1 mitigations=off tsc=reliable softjoint.run=$run softjoint.cache=${SOFTJOINT_VCAN_9P_CACHE:-mmap} ${SOFTJOINT_VCAN_APPEND:-}"
   -serial "file:$run/console.log"
   -fsdev "local,id=hostroot,path=/,security_model=$security_model,multidevs=remap"
   -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot
