@@ -26,3 +26,6 @@ endforeach()
 # One VM at a time: each wants both cores, and two at once make the real-time check miss its deadlines.
 set_tests_properties(integration.nodes_demo_path integration.nodes_can_utils integration.nodes_supervisor
                      PROPERTIES LABELS integration TIMEOUT 480 RESOURCE_LOCK softjoint_vcan_vm)
+
+# The nodes' files and helpers without a bus (raw run log, controller trace, latency histogram).
+softjoint_add_unit_test(NAME nodes_files_test SOURCES nodes_files_test.cpp LIBS softjoint_nodes)
