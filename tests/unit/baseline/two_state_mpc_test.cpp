@@ -51,9 +51,11 @@ bool satisfies_constraints(const TwoStateSolution<Scalar, 20>& s, double prev, c
 TEST(TwoStateMpc, ConfigurationIsValidated) {
   TwoStateMpc<double> mpc;
   EXPECT_EQ(mpc.configure(joint(), kDt, {}, {}, {}), TwoStateConfigStatus::kOk);
+  EXPECT_TRUE(mpc.configured());
   model::JointParams bad = joint();
   bad.inertia_kg_m2 = 0;
   EXPECT_EQ(mpc.configure(bad, kDt, {}, {}, {}), TwoStateConfigStatus::kInvalidJointModel);
+  EXPECT_FALSE(mpc.configured());  // a failed configure never leaves the previous (partly rebuilt) solver armed
   EXPECT_EQ(mpc.configure(joint(), 0.0, {}, {}, {}), TwoStateConfigStatus::kBadStep);
   TwoStateWeights w;
   w.angle_per_rad2 = -1;

@@ -1,47 +1,52 @@
 #pragma once
-// Inverse of a symmetric positive definite matrix by a plain Cholesky factorization, in loops over fixed-size
-// storage. Used at configure time by the solvers. Eigen's LLT on matrices of this size goes through its blocked
-// kernels, which reserve a heap workspace; the firmware's link check forbids malloc.
+// Inverse of a symmetric positive definite matrix in place, by a plain Cholesky factorization in loops over the
+// matrix's own storage (no temporaries: configure() runs on the firmware's 8 KiB stack). Used at configure time
+// by the solvers. Eigen's LLT on matrices of this size goes through its blocked kernels, which reserve a heap
+// workspace; the firmware's link check forbids malloc.
 
 #include <Eigen/Core>
 #include <cmath>
 
 namespace softjoint::control {
 
-// Returns false (leaving *out untouched) if the matrix is not numerically positive definite.
-template <int N>
-bool spd_inverse(const Eigen::Matrix<double, N, N>& m, Eigen::Matrix<double, N, N>* out) {
-  Eigen::Matrix<double, N, N> l = Eigen::Matrix<double, N, N>::Zero();
+// *m (only its lower triangle is read) becomes its inverse (both triangles). Returns false if the matrix is not
+// numerically positive definite; *m is then partly overwritten.
+template <typename S, int N>
+bool spd_invert_in_place(Eigen::Matrix<S, N, N>* m) {
+  Eigen::Matrix<S, N, N>& a = *m;
+  // Cholesky: L in the lower triangle.
   for (int j = 0; j < N; ++j) {
-    double diagonal = m(j, j);
-    for (int k = 0; k < j; ++k) diagonal -= l(j, k) * l(j, k);
-    if (!(diagonal > 0.0) || !std::isfinite(diagonal)) return false;
-    l(j, j) = std::sqrt(diagonal);
+    S diagonal = a(j, j);
+    for (int k = 0; k < j; ++k) diagonal -= a(j, k) * a(j, k);
+    if (!(diagonal > S(0)) || !std::isfinite(diagonal)) return false;
+    a(j, j) = std::sqrt(diagonal);
     for (int i = j + 1; i < N; ++i) {
-      double v = m(i, j);
-      for (int k = 0; k < j; ++k) v -= l(i, k) * l(j, k);
-      l(i, j) = v / l(j, j);
+      S v = a(i, j);
+      for (int k = 0; k < j; ++k) v -= a(i, k) * a(j, k);
+      a(i, j) = v / a(j, j);
     }
   }
-  // inv(M) = inv(L)^T inv(L); inv(L) by forward substitution, column by column.
-  Eigen::Matrix<double, N, N> l_inv = Eigen::Matrix<double, N, N>::Zero();
-  for (int c = 0; c < N; ++c) {
-    for (int i = c; i < N; ++i) {
-      double v = (i == c) ? 1.0 : 0.0;
-      for (int k = c; k < i; ++k) v -= l(i, k) * l_inv(k, c);
-      l_inv(i, c) = v / l(i, i);
+  // L^-1 by columns, in place: element (i, j) needs L(i, k >= j) (columns not yet inverted) and L^-1(k < i, j).
+  for (int j = 0; j < N; ++j) {
+    const S djj = S(1) / a(j, j);
+    a(j, j) = djj;
+    for (int i = j + 1; i < N; ++i) {
+      S v = a(i, j) * djj;
+      for (int k = j + 1; k < i; ++k) v += a(i, k) * a(k, j);
+      a(i, j) = -v / a(i, i);
     }
   }
-  Eigen::Matrix<double, N, N> inverse;
-  for (int i = 0; i < N; ++i) {
-    for (int j = 0; j <= i; ++j) {
-      double v = 0.0;
-      for (int k = i; k < N; ++k) v += l_inv(k, i) * l_inv(k, j);
-      inverse(i, j) = v;
-      inverse(j, i) = v;
+  // M^-1 = L^-T L^-1, row by row from the top, each row's diagonal last (it reads rows >= r of L^-1 only).
+  for (int r = 0; r < N; ++r) {
+    for (int c = 0; c <= r; ++c) {
+      S v = S(0);
+      for (int k = r; k < N; ++k) v += a(k, r) * a(k, c);
+      a(r, c) = v;
     }
   }
-  *out = inverse;
+  for (int r = 0; r < N; ++r) {
+    for (int c = r + 1; c < N; ++c) a(r, c) = a(c, r);
+  }
   return true;
 }
 

@@ -1,6 +1,8 @@
 #include "softjoint/control/baseline/two_state_mpc.hpp"
 
 #include <Eigen/LU>
+#include <array>
+#include <cmath>
 
 #include "softjoint/control/spd_inverse.hpp"
 
@@ -47,6 +49,8 @@ template <typename Scalar, int T>
 TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams& joint, double dt_s,
                                                        const TwoStateWeights& w, const TwoStateLimits& l,
                                                        const TwoStateSettings& s) {
+  configured_ = false;  // the members are rebuilt in place: a failure below leaves the solver unconfigured
+  warm_ = false;
   if (model::validate(joint) != model::ParamsStatus::kOk) return TwoStateConfigStatus::kInvalidJointModel;
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return TwoStateConfigStatus::kBadStep;
   if (!finite_all(w.angle_per_rad2, w.velocity_per_rad2_s2, w.input_per_rad2) || w.angle_per_rad2 < 0 ||
@@ -73,53 +77,58 @@ TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams&
   const Eigen::Matrix2d ad = left_inverse * (Eigen::Matrix2d::Identity() + a * (0.5 * dt_s));
   const Eigen::Vector2d bd = left_inverse * b * dt_s;
 
-  // Condensing: stage k = 1..T (row k - 1) as a map of the inputs theta_e[0..T-1] and of x0.
-  Eigen::Matrix<double, T, T> g_theta = Eigen::Matrix<double, T, T>::Zero();
-  Eigen::Matrix<double, T, T> g_rate = Eigen::Matrix<double, T, T>::Zero();
-  Eigen::Matrix<double, T, 2> free_theta, free_rate;
-  Eigen::Matrix2d power = Eigen::Matrix2d::Identity();  // Ad^k
-  Eigen::Matrix<Eigen::Vector2d, T, 1> impulse;          // Ad^m Bd, m = 0..T-1
+  // Condensing: stage k = 1..T (row k - 1) as a map of the inputs theta_e[0..T-1] and of x0. Everything is built
+  // in the members (the firmware configures on an 8 KiB stack); the impulse response stays in double.
+  std::array<Eigen::Vector2d, T> impulse;  // Ad^m Bd, m = 0..T-1
   Eigen::Vector2d response = bd;
   for (int m = 0; m < T; ++m) {
-    impulse(m) = response;
+    impulse[static_cast<size_t>(m)] = response;
     response = ad * response;
   }
+  Eigen::Matrix2d power = Eigen::Matrix2d::Identity();  // Ad^k
+  g_theta_.setZero();
+  g_rate_.setZero();
   for (int k = 1; k <= T; ++k) {
     power = ad * power;
-    free_rate.row(k - 1) = power.row(0);
-    free_theta.row(k - 1) = power.row(1);
+    free_rate_.row(k - 1) = power.row(0).template cast<Scalar>();
+    free_theta_.row(k - 1) = power.row(1).template cast<Scalar>();
     for (int j = 0; j < k; ++j) {
-      g_rate(k - 1, j) = impulse(k - 1 - j)(0);
-      g_theta(k - 1, j) = impulse(k - 1 - j)(1);
+      g_rate_(k - 1, j) = static_cast<Scalar>(impulse[static_cast<size_t>(k - 1 - j)](0));
+      g_theta_(k - 1, j) = static_cast<Scalar>(impulse[static_cast<size_t>(k - 1 - j)](1));
     }
   }
-  Eigen::Matrix<double, T, T> hessian = 2.0 * (w.angle_per_rad2 * g_theta.transpose() * g_theta +
-                                               w.velocity_per_rad2_s2 * g_rate.transpose() * g_rate);
-  hessian.diagonal().array() += 2.0 * w.input_per_rad2;
-  const double scale = 1.0 / hessian.diagonal().maxCoeff();  // unit largest diagonal: float-friendly
-  hessian *= scale;
-
-  // A = [I; D], D the first differences with row 0 = theta_e[0] (its bounds carry theta_e[-1]).
-  Eigen::Matrix<double, T, T> ata = Eigen::Matrix<double, T, T>::Identity();
-  for (int k = 0; k < T; ++k) {
-    ata(k, k) += (k + 1 < T) ? 2.0 : 1.0;
-    if (k + 1 < T) {
-      ata(k, k + 1) -= 1.0;
-      ata(k + 1, k) -= 1.0;
+  // Hessian entry (i, j) in double: 2 (Q sum_k g_theta(k,i) g_theta(k,j) + R sum_k g_rate(k,i) g_rate(k,j)) + 2 W.
+  auto hessian_entry = [&](int i, int j) {
+    double h = (i == j) ? 2.0 * w.input_per_rad2 : 0.0;
+    for (int k = (i > j ? i : j); k < T; ++k) {
+      const Eigen::Vector2d& gi = impulse[static_cast<size_t>(k - i)];
+      const Eigen::Vector2d& gj = impulse[static_cast<size_t>(k - j)];
+      h += 2.0 * (w.angle_per_rad2 * gi(1) * gj(1) + w.velocity_per_rad2_s2 * gi(0) * gj(0));
+    }
+    return h;
+  };
+  double largest = 0.0;
+  for (int i = 0; i < T; ++i) largest = std::fmax(largest, hessian_entry(i, i));
+  if (!(largest > 0.0) || !std::isfinite(largest)) return TwoStateConfigStatus::kSingular;
+  const double scale = 1.0 / largest;  // unit largest diagonal: float-friendly
+  // The ADMM system H + sigma I + rho A'A with A = [I; D], D the first differences with row 0 = theta_e[0] (its
+  // bounds carry theta_e[-1]): A'A = I + D'D is tridiagonal.
+  for (int i = 0; i < T; ++i) {
+    for (int j = 0; j <= i; ++j) {
+      const double h = hessian_entry(i, j) * scale;
+      hessian_(i, j) = static_cast<Scalar>(h);
+      hessian_(j, i) = static_cast<Scalar>(h);
+      double ata = 0.0;
+      if (i == j) ata = 1.0 + ((i + 1 < T) ? 2.0 : 1.0);
+      if (i - j == 1) ata = -1.0;
+      system_inverse_(i, j) = static_cast<Scalar>(h + s.rho * ata + (i == j ? s.sigma : 0.0));
     }
   }
-  Eigen::Matrix<double, T, T> system = hessian + s.rho * ata;
-  system.diagonal().array() += s.sigma;
-  Eigen::Matrix<double, T, T> inverse;
-  if (!spd_inverse<T>(system, &inverse) || !inverse.allFinite()) return TwoStateConfigStatus::kSingular;
+  if (!spd_invert_in_place(&system_inverse_) || !system_inverse_.allFinite()) {
+    return TwoStateConfigStatus::kSingular;
+  }
 
   ad_ = ad.template cast<Scalar>();
-  g_theta_ = g_theta.template cast<Scalar>();
-  g_rate_ = g_rate.template cast<Scalar>();
-  free_theta_ = free_theta.template cast<Scalar>();
-  free_rate_ = free_rate.template cast<Scalar>();
-  hessian_ = hessian.template cast<Scalar>();
-  system_inverse_ = inverse.template cast<Scalar>();
   q_ = static_cast<Scalar>(w.angle_per_rad2 * scale);
   r_ = static_cast<Scalar>(w.velocity_per_rad2_s2 * scale);
   w_ = static_cast<Scalar>(w.input_per_rad2 * scale);

@@ -50,6 +50,7 @@ constexpr double default_tolerance() {
 }
 inline constexpr int kRefinementPasses = 2;
 inline constexpr int kRefineEverySteps = 10;
+inline constexpr int kWarmStartMaxDrops = 4;
 template <typename Scalar>
 constexpr double default_dependent_pivot() {
   return sizeof(Scalar) >= sizeof(double) ? 1e-12 : 1e-6;
@@ -184,11 +185,7 @@ class MpcSolverCore {
       shift_active_set();
       if (!solve_equality_set()) status = SolveStatus::kNumericalTrouble;
     } else {
-      role_.fill(kRoleFree);
-      n_active_ = 0;
-      y_.setZero();
-      u_ = u_free_;
-      multiply_a(u_, &a_);
+      start_cold();
     }
     if (status != SolveStatus::kNumericalTrouble) status = iterate();
     if (status == SolveStatus::kNumericalTrouble) {
@@ -320,6 +317,16 @@ class MpcSolverCore {
     u_free_ = -u_free_;
   }
 
+  // The empty active set: u = u_free.
+  bool start_cold() {
+    role_.fill(kRoleFree);
+    n_active_ = 0;
+    y_.setZero();
+    u_ = u_free_;
+    multiply_a(u_, &a_);
+    return a_.allFinite();
+  }
+
   // The previous active set (roles, sides and saturated multipliers), one stage later; the last stage repeats
   // the one before.
   void shift_active_set() {
@@ -400,6 +407,42 @@ class MpcSolverCore {
     const int p = i - kN;
     return p >= kNu ? h_entry(j, p) - h_entry(j, p - kNu) : h_entry(j, p);
   }
+  // u -= H^-1 A' dy for the rows active_[0..n) with the changes dual_change_[0..n): column by column when few
+  // columns of H^-1 are involved, else as one product with the sparse A' dy (measured on the M4F: one column
+  // costs about 280 instructions, the product about 6500).
+  void apply_dual_change(int n) {
+    int columns = 0;
+    for (int r = 0; r < n; ++r) {
+      const int i = active_[ix(r)];
+      columns += (i >= kN + kNu && i < 2 * kN) ? 2 : 1;
+    }
+    if (columns <= kN / 2) {
+      for (int r = 0; r < n; ++r) add_h(active_[ix(r)], -dual_change_[ix(r)], &u_);
+      return;
+    }
+    residual_.setZero();
+    for (int r = 0; r < n; ++r) add_a_row(active_[ix(r)], dual_change_[ix(r)], &residual_);
+    multiply_hinv(residual_, &step_);
+    u_ -= step_;
+  }
+
+  // v += coef a_i (row i of A, as a vector in input space).
+  void add_a_row(int i, Scalar coef, Vec* v) const {
+    if (i < kN) {
+      (*v)(i) += coef;
+    } else if (i < 2 * kN) {
+      const int p = i - kN;
+      (*v)(p) += coef;
+      if (p >= kNu) (*v)(p - kNu) -= coef;
+    } else {
+      const int k = i - 2 * kN;
+      for (int j = 0; j <= k; ++j) {
+        const int lag = kNu * (k - j);
+        for (int c = 0; c < kNu; ++c) (*v)(kNu * j + c) += coef * angle_impulse_[ix(lag + c)];
+      }
+    }
+  }
+
   // v += coef h_j
   void add_h(int j, Scalar coef, Vec* v) const {
     auto add_column = [&](int q, Scalar f) {  // row q's part is contiguous, the rest strides down column q
@@ -536,6 +579,7 @@ class MpcSolverCore {
       if (role_[ix(i)] != kRoleSaturated) y_(i) = Scalar(0);
     }
     refactor();
+    int dropped = 0;
     bool saturation_changed = true;
     for (int guard = 0; guard <= kRows; ++guard) {
       // a_ under the saturated rows' multipliers alone (the equality rows' still zero).
@@ -557,6 +601,9 @@ class MpcSolverCore {
         }
       }
       if (worst >= 0) {
+        // A shifted set that needs many rows dropped is a poor guess (typically right after a goal step):
+        // starting from the empty set is cheaper than unwinding it one row at a time.
+        if (++dropped > kWarmStartMaxDrops) return start_cold();
         role_[ix(active_[ix(worst)])] = kRoleFree;
         remove_row(worst);
         continue;
@@ -602,10 +649,10 @@ class MpcSolverCore {
       u_ -= step_;
       for (int r = 0; r < n_active_; ++r) {
         const int i = active_[ix(r)];
-        const Scalar dy = Scalar(side_[ix(i)]) * z_[ix(r)];
-        y_(i) += dy;
-        add_h(i, -dy, &u_);
+        dual_change_[ix(r)] = Scalar(side_[ix(i)]) * z_[ix(r)];
+        y_(i) += dual_change_[ix(r)];
       }
+      apply_dual_change(n_active_);
       multiply_a(u_, &a_);
     }
   }
@@ -778,13 +825,14 @@ class MpcSolverCore {
       // y += t (direction) [dmu_E; 1] with the sides; u -= H^-1 A' dy.
       for (int r = 0; r < n_active_; ++r) {
         const int i = active_[ix(r)];
-        const Scalar dy = Scalar(side_[ix(i)]) * (-Scalar(direction)) * t * dmu_[ix(r)];
-        y_(i) += dy;
-        add_h(i, -dy, &u_);
+        dual_change_[ix(r)] = Scalar(side_[ix(i)]) * (-Scalar(direction)) * t * dmu_[ix(r)];
+        y_(i) += dual_change_[ix(r)];
       }
       const Scalar dyp = Scalar(sp) * Scalar(direction) * t;
       y_(target) += dyp;
-      add_h(target, -dyp, &u_);
+      dual_change_[ix(n_active_)] = dyp;
+      active_[ix(n_active_)] = target;  // one past the set: the list of changed rows, for the update only
+      apply_dual_change(n_active_ + 1);
       multiply_a(u_, &a_);
       if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
       if (target_limit) {
@@ -923,11 +971,12 @@ class MpcSolverCore {
   RowVec lower_, upper_, a_, y_;
   std::array<signed char, kRows> role_{};
   std::array<signed char, kRows> side_{};   // +1: upper bound, -1: lower bound (of active/saturated rows)
-  std::array<int, kN> active_{};            // the equality rows E, in the order of the factor's rows
+  std::array<int, kN + 1> active_{};        // the equality rows E, in the order of the factor's rows (+1 scratch)
   int n_active_ = 0;
   std::array<Scalar, kPacked> factor_{};    // L, L L' = W~_EE, packed lower triangle by rows
   std::array<Scalar, kN> z_{};
   std::array<Scalar, kN> dmu_{};
+  std::array<Scalar, kN + 1> dual_change_{};
   Solution solution_;
 };
 
