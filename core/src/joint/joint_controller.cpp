@@ -101,16 +101,20 @@ ConfigError JointController::configure(const ControllerConfig& c) {
       control::mpc::ConfigStatus::kOk) {
     return ConfigError::kMpc;
   }
-  {
-    control::baseline::TwoStateMpc<float, kMpcHorizon> probe;
-    if (probe.configure(c.joint, mpc_dt_s, c.baseline_weights, c.baseline_limits, c.baseline_settings) !=
-        control::baseline::TwoStateConfigStatus::kOk) {
-      return ConfigError::kBaselineMpc;
-    }
+  if (control::baseline::TwoStateMpc<float, kMpcHorizon>::validate(c.joint, mpc_dt_s, c.baseline_weights,
+                                                                   c.baseline_limits, c.baseline_settings) !=
+      control::baseline::TwoStateConfigStatus::kOk) {
+    return ConfigError::kBaselineMpc;
   }
-  // Everything is valid: only now touch the running objects.
-  baseline_.configure(c.joint, mpc_dt_s, c.baseline_weights, c.baseline_limits, c.baseline_settings);
+  // Everything is valid: only now touch the running objects. Both solvers rebuild in place (no copy on the
+  // stack: the firmware configures on 8 KiB); a numerical failure there leaves the controller unconfigured.
+  if (baseline_.configure(c.joint, mpc_dt_s, c.baseline_weights, c.baseline_limits, c.baseline_settings) !=
+      control::baseline::TwoStateConfigStatus::kOk) {
+    configured_ = false;
+    return ConfigError::kBaselineMpc;
+  }
   if (mpc_.configure(discrete, c.mpc_weights, mpc_limits, c.mpc_settings) != control::mpc::ConfigStatus::kOk) {
+    configured_ = false;
     return ConfigError::kMpc;
   }
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);

@@ -68,6 +68,12 @@ TEST(TwoStateMpc, ConfigurationIsValidated) {
   s.relaxation = 2.5;
   EXPECT_EQ(mpc.configure(joint(), kDt, {}, {}, s), TwoStateConfigStatus::kBadSettings);
   EXPECT_STREQ(to_string(TwoStateConfigStatus::kBadStep), "MPC step must be a positive number of seconds");
+  // validate() gives the same verdicts without touching a solver.
+  EXPECT_EQ(TwoStateMpc<float>::validate(joint(), kDt, {}, {}, {}), TwoStateConfigStatus::kOk);
+  EXPECT_EQ(TwoStateMpc<float>::validate(bad, kDt, {}, {}, {}), TwoStateConfigStatus::kInvalidJointModel);
+  EXPECT_EQ(TwoStateMpc<float>::validate(joint(), kDt, w, {}, {}), TwoStateConfigStatus::kBadWeights);
+  EXPECT_EQ(TwoStateMpc<float>::validate(joint(), kDt, {}, l, {}), TwoStateConfigStatus::kBadLimits);
+  EXPECT_EQ(TwoStateMpc<float>::validate(joint(), kDt, {}, {}, s), TwoStateConfigStatus::kBadSettings);
 }
 
 TEST(TwoStateMpc, PressureSplitPutsThePlaneAtTheEquilibriumAngle) {

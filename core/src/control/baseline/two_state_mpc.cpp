@@ -46,11 +46,9 @@ PressurePair pressures_for_equilibrium_angle(const model::JointParams& j, float 
 }
 
 template <typename Scalar, int T>
-TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams& joint, double dt_s,
-                                                       const TwoStateWeights& w, const TwoStateLimits& l,
-                                                       const TwoStateSettings& s) {
-  configured_ = false;  // the members are rebuilt in place: a failure below leaves the solver unconfigured
-  warm_ = false;
+TwoStateConfigStatus TwoStateMpc<Scalar, T>::validate(const model::JointParams& joint, double dt_s,
+                                                      const TwoStateWeights& w, const TwoStateLimits& l,
+                                                      const TwoStateSettings& s) {
   if (model::validate(joint) != model::ParamsStatus::kOk) return TwoStateConfigStatus::kInvalidJointModel;
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return TwoStateConfigStatus::kBadStep;
   if (!finite_all(w.angle_per_rad2, w.velocity_per_rad2_s2, w.input_per_rad2) || w.angle_per_rad2 < 0 ||
@@ -65,6 +63,23 @@ TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams&
       !finite_all(s.rho, s.sigma, s.relaxation)) {
     return TwoStateConfigStatus::kBadSettings;
   }
+
+  const double ks_over_i = joint.stiffness_Nm_per_rad / joint.inertia_kg_m2;
+  Eigen::Matrix2d a;
+  a << -joint.damping_Nm_s_per_rad / joint.inertia_kg_m2, -ks_over_i, 1.0, 0.0;
+  const Eigen::Matrix2d left = Eigen::Matrix2d::Identity() - a * (0.5 * dt_s);
+  if (std::abs(left.determinant()) < 1e-12) return TwoStateConfigStatus::kSingular;
+  return TwoStateConfigStatus::kOk;
+}
+
+template <typename Scalar, int T>
+TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams& joint, double dt_s,
+                                                       const TwoStateWeights& w, const TwoStateLimits& l,
+                                                       const TwoStateSettings& s) {
+  configured_ = false;  // the members are rebuilt in place: a failure below leaves the solver unconfigured
+  warm_ = false;
+  const TwoStateConfigStatus status = validate(joint, dt_s, w, l, s);
+  if (status != TwoStateConfigStatus::kOk) return status;
 
   // Tustin discretization of xdot = A x + B theta_e, x = [thetadot, theta].
   const double ks_over_i = joint.stiffness_Nm_per_rad / joint.inertia_kg_m2;

@@ -77,6 +77,10 @@ class TwoStateMpc {
  public:
   using Vec = Eigen::Matrix<Scalar, T, 1>;
 
+  // The checks of configure() without building anything (a failed configure() leaves the solver unconfigured;
+  // callers that must keep a running solver intact check first).
+  static TwoStateConfigStatus validate(const model::JointParams& joint, double dt_s, const TwoStateWeights& w,
+                                       const TwoStateLimits& l, const TwoStateSettings& s);
   TwoStateConfigStatus configure(const model::JointParams& joint, double dt_s, const TwoStateWeights& w,
                                  const TwoStateLimits& l, const TwoStateSettings& s);
 
