@@ -7,7 +7,7 @@
 # nodes_test.sh falls back to this build's own when they are missing.
 if(SOFTJOINT_SANITIZE)
   set(SOFTJOINT_NODES_RELEASE_BIN "${CMAKE_SOURCE_DIR}/build/host-release/sim_host/nodes" CACHE PATH
-      "Release softjoint_plant_node / softjoint_controller_node / softjoint_bus_compare for the nodes integration tests")
+      "Release node binaries (plant, controller, bus_compare, bus_finish) for the nodes integration tests")
   set(nodes_release_bin ${SOFTJOINT_NODES_RELEASE_BIN})
 else()
   set(nodes_release_bin $<TARGET_FILE_DIR:softjoint_plant_node>)

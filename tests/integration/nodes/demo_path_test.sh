@@ -1,19 +1,22 @@
 #!/usr/bin/env bash
 # demo_path_test.sh SOFTJOINT RELEASE_BIN FALLBACK_BIN OUT_DIR: the demo's path (./softjoint demo) on a short
-# table1 (7 s simulated: the -60 deg hold and the first step): both nodes over vcan in lockstep (one VM boot),
-# then, natively, the bus run must be bit-identical to the in-process run of the same bus-rounded scenario, and
-# the summary must hold the step. Binaries as nodes_test.sh picks them.
+# table1 (7 s simulated: the -60 deg hold and the first step), the way tools/verbs/demo goes: both nodes over vcan
+# in lockstep (one VM boot) leaving a raw log and the controller's trace; natively, softjoint_bus_finish makes
+# the outputs, the bus run must be bit-identical to the in-process run of the same bus-rounded scenario, and the
+# summary must hold the step. Binaries as nodes_test.sh picks them.
 set -uo pipefail
 softjoint="$1"; release_bin="$2"; fallback_bin="$3"; out="$4"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 bin="$release_bin"
-for b in softjoint_plant_node softjoint_controller_node softjoint_bus_compare; do
+for b in softjoint_plant_node softjoint_controller_node softjoint_bus_compare softjoint_bus_finish; do
   [ -x "$release_bin/$b" ] || bin="$fallback_bin"
 done
 [ "$bin" = "$release_bin" ] || echo "NOTE: no release node binaries in $release_bin; using $bin" >&2
 rm -rf "$out"; mkdir -p "$out"
-"$softjoint" vcan --timeout 400 -- "$here/../../../sim_host/nodes/bus_run.sh" "$bin" "$out" table1 --duration 7 mpc4 \
-  || { echo "FAILED: the bus run" >&2; exit 1; }
+"$softjoint" vcan --timeout 400 -- "$here/../../../sim_host/nodes/bus_run.sh" "$bin" "$out" table1 --duration 7 \
+  --raw-logs mpc4 || { echo "FAILED: the bus run" >&2; exit 1; }
+"$bin/softjoint_bus_finish" --raw-log "$out/table1_mpc4.raw" --controller-trace "$out/table1_mpc4.trace" \
+  --variant mpc4 --out "$out" --exact-log "$out/table1_mpc4.exact" || { echo "FAILED: softjoint_bus_finish" >&2; exit 1; }
 status=0
 "$bin/softjoint_bus_compare" --scenario table1 --mode mpc4 --duration 7 --out "$out/inprocess.exact" \
   --against "$out/table1_mpc4.exact" || { echo "FAILED: not bit-identical" >&2; status=1; }

@@ -9,7 +9,7 @@ softjoint="$1"; release_bin="$2"; fallback_bin="$3"; out="$4"; script="$5"
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 bin="$fallback_bin"
 all_there=1
-for b in softjoint_plant_node softjoint_controller_node softjoint_bus_compare; do
+for b in softjoint_plant_node softjoint_controller_node softjoint_bus_compare softjoint_bus_finish; do
   [ -x "$release_bin/$b" ] || all_there=0
 done
 if [ "$all_there" = 1 ]; then
