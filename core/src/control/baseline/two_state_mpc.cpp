@@ -101,16 +101,15 @@ TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams&
     response = ad * response;
   }
   Eigen::Matrix2d power = Eigen::Matrix2d::Identity();  // Ad^k
-  g_theta_.setZero();
-  g_rate_.setZero();
   for (int k = 1; k <= T; ++k) {
     power = ad * power;
     free_rate_.row(k - 1) = power.row(0).template cast<Scalar>();
     free_theta_.row(k - 1) = power.row(1).template cast<Scalar>();
-    for (int j = 0; j < k; ++j) {
-      g_rate_(k - 1, j) = static_cast<Scalar>(impulse[static_cast<size_t>(k - 1 - j)](0));
-      g_theta_(k - 1, j) = static_cast<Scalar>(impulse[static_cast<size_t>(k - 1 - j)](1));
-    }
+  }
+  // The input-to-stage maps are lower-triangular Toeplitz: G(k, j) = g_{k-j}; their generators are enough.
+  for (int m = 0; m < T; ++m) {
+    impulse_rate_[static_cast<size_t>(m)] = static_cast<Scalar>(impulse[static_cast<size_t>(m)](0));
+    impulse_theta_[static_cast<size_t>(m)] = static_cast<Scalar>(impulse[static_cast<size_t>(m)](1));
   }
   // Hessian entry (i, j) in double: 2 (Q sum_k g_theta(k,i) g_theta(k,j) + R sum_k g_rate(k,i) g_rate(k,j)) + 2 W.
   auto hessian_entry = [&](int i, int j) {
@@ -131,8 +130,6 @@ TwoStateConfigStatus TwoStateMpc<Scalar, T>::configure(const model::JointParams&
   for (int i = 0; i < T; ++i) {
     for (int j = 0; j <= i; ++j) {
       const double h = hessian_entry(i, j) * scale;
-      hessian_(i, j) = static_cast<Scalar>(h);
-      hessian_(j, i) = static_cast<Scalar>(h);
       double ata = 0.0;
       if (i == j) ata = 1.0 + ((i + 1 < T) ? 2.0 : 1.0);
       if (i - j == 1) ata = -1.0;
@@ -177,8 +174,16 @@ const TwoStateSolution<Scalar, T>& TwoStateMpc<Scalar, T>::solve(Scalar theta_ra
   const Eigen::Matrix<Scalar, 2, 1> x0(thetadot_rad_per_s, theta_rad);
   const Vec theta_free = free_theta_ * x0 - Vec::Constant(theta_goal_rad);
   const Vec rate_free = free_rate_ * x0;
-  const Vec gradient = Scalar(2) * (q_ * g_theta_.transpose() * theta_free + r_ * g_rate_.transpose() * rate_free -
-                                    w_ * Vec::Constant(theta_goal_rad));
+  // gradient = 2 (Q G_theta' theta_free + R G_rate' rate_free - W goal), G' v by its Toeplitz generator.
+  Vec gradient;
+  for (int j = 0; j < T; ++j) {
+    Scalar g = Scalar(0);
+    for (int r = j; r < T; ++r) {
+      g += q_ * impulse_theta_[static_cast<size_t>(r - j)] * theta_free(r) +
+           r_ * impulse_rate_[static_cast<size_t>(r - j)] * rate_free(r);
+    }
+    gradient(j) = Scalar(2) * (g - w_ * theta_goal_rad);
+  }
   Rows lower, upper;
   lower.template head<T>().setConstant(theta_min_);
   upper.template head<T>().setConstant(theta_max_);

@@ -17,6 +17,7 @@
 // every returned input satisfy the box and the rate limit. Fixed memory, no heap.
 
 #include <Eigen/Core>
+#include <array>
 #include <cmath>
 
 #include "softjoint/model/joint_model.hpp"
@@ -101,10 +102,11 @@ class TwoStateMpc {
   Scalar q_ = 0, r_ = 0, w_ = 0, cost_scale_ = 1;
   Scalar theta_min_ = 0, theta_max_ = 0, step_max_ = 0;
   Eigen::Matrix<Scalar, 2, 2> ad_;
-  Mat g_theta_, g_rate_;       // stage angle and rate as linear maps of the inputs
+  // Stage angle and rate as linear maps of the inputs (lower-triangular Toeplitz): their generators, the
+  // theta and thetadot rows of Ad^m Bd, m = 0..T-1.
+  std::array<Scalar, T> impulse_theta_{}, impulse_rate_{};
   Eigen::Matrix<Scalar, T, 2> free_theta_, free_rate_;  // their dependence on x0 = [thetadot, theta]
-  Mat hessian_;                // scaled
-  Mat system_inverse_;         // (H + sigma I + rho A'A)^-1, A = [I; D]
+  Mat system_inverse_;         // (H + sigma I + rho A'A)^-1, A = [I; D], H scaled
   Vec u_;
   Rows z_, y_;
   TwoStateSolution<Scalar, T> solution_;

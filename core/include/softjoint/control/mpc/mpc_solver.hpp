@@ -1027,7 +1027,9 @@ class MpcSolver {
 
  private:
   MpcSolverCore<Work, T> core_;
-  Solution solution_;
+  // The solution converted to Scalar; with Scalar == Work the core's own is returned and this takes no room.
+  struct NoCopy {};
+  std::conditional_t<std::is_same_v<Scalar, Work>, NoCopy, Solution> solution_;
 };
 
 }  // namespace softjoint::control::mpc
