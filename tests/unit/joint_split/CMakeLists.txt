@@ -1,1 +1,2 @@
 softjoint_add_unit_test(NAME test_joint_split SOURCES joint_controller_split_test.cpp)
+target_include_directories(test_joint_split PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit/joint)
