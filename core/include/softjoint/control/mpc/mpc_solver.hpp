@@ -50,7 +50,6 @@ constexpr double default_tolerance() {
 }
 inline constexpr int kRefinementPasses = 2;
 inline constexpr int kRefineEverySteps = 10;
-inline constexpr int kWarmStartMaxDrops = 4;
 template <typename Scalar>
 constexpr double default_dependent_pivot() {
   return sizeof(Scalar) >= sizeof(double) ? 1e-12 : 1e-6;
@@ -318,13 +317,12 @@ class MpcSolverCore {
   }
 
   // The empty active set: u = u_free.
-  bool start_cold() {
+  void start_cold() {
     role_.fill(kRoleFree);
     n_active_ = 0;
     y_.setZero();
     u_ = u_free_;
     multiply_a(u_, &a_);
-    return a_.allFinite();
   }
 
   // The previous active set (roles, sides and saturated multipliers), one stage later; the last stage repeats
@@ -579,7 +577,6 @@ class MpcSolverCore {
       if (role_[ix(i)] != kRoleSaturated) y_(i) = Scalar(0);
     }
     refactor();
-    int dropped = 0;
     bool saturation_changed = true;
     for (int guard = 0; guard <= kRows; ++guard) {
       // a_ under the saturated rows' multipliers alone (the equality rows' still zero).
@@ -601,9 +598,6 @@ class MpcSolverCore {
         }
       }
       if (worst >= 0) {
-        // A shifted set that needs many rows dropped is a poor guess (typically right after a goal step):
-        // starting from the empty set is cheaper than unwinding it one row at a time.
-        if (++dropped > kWarmStartMaxDrops) return start_cold();
         role_[ix(active_[ix(worst)])] = kRoleFree;
         remove_row(worst);
         continue;
