@@ -38,11 +38,26 @@
 #include <limits>
 #include <type_traits>
 
-#include "softjoint/control/mpc/condensed_qp.hpp"  // stage_state_weight()
 #include "softjoint/control/mpc/mpc_types.hpp"
 #include "softjoint/model/joint_model.hpp"
 
 namespace softjoint::control::mpc {
+
+// Diagonal state weight of stage k (1..T), in the state order [thetadot, theta, P_0, P_1].
+inline model::StateVector<double> stage_state_weight(const MpcWeights& w, int k, int horizon) {
+  model::StateVector<double> q;
+  q(model::kThetaDot) = w.velocity_per_rad2_s2;
+  q(model::kTheta) = w.angle_per_rad2;
+  q(model::kP0) = w.pressure_per_kPa2;
+  q(model::kP1) = w.pressure_per_kPa2;
+  if (k == horizon) {
+    q(model::kThetaDot) += w.terminal_velocity_per_rad2_s2;
+    q(model::kTheta) += w.terminal_angle_per_rad2;
+    q(model::kP0) += w.terminal_pressure_per_kPa2;
+    q(model::kP1) += w.terminal_pressure_per_kPa2;
+  }
+  return q;
+}
 
 template <typename Scalar>
 constexpr double default_tolerance() {
