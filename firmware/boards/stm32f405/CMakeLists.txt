@@ -34,11 +34,8 @@ softjoint_project_warnings(softjoint_stm32f405_drivers)
 softjoint_add_firmware_image(NAME softjoint_stm32f405 BOARD stm32f405
   SOURCES app_main.cpp stm32_port.cpp
   LIBS softjoint_fw_app softjoint_stm32f405_drivers softjoint_core)
-# While the MPC is larger than the chip's SRAM the link must still produce the image (the firmware preset has to
-# pass, and the size report is the point): --noinhibit-exec turns "region RAM overflowed" into a message, and
-# check_fit.cmake says plainly whether the image fits (images/softjoint_stm32f405.fit.json, which the flash verb
-# checks).
-target_link_options(softjoint_stm32f405 PRIVATE -Wl,--noinhibit-exec)
+# An image larger than a memory region fails the link. check_fit.cmake reports flash, SRAM and CCM against the
+# chip and against the issue's budget (images/softjoint_stm32f405.fit.json, which the flash verb also checks).
 add_custom_target(softjoint_stm32f405_fit ALL
   COMMAND ${CMAKE_COMMAND} -DELF=$<TARGET_FILE:softjoint_stm32f405> -DSIZE=${CMAKE_SIZE}
           -DJSON=${CMAKE_BINARY_DIR}/images/softjoint_stm32f405.fit.json -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fit.cmake

@@ -2,8 +2,8 @@
 #   cmake -DELF=<image.elf> -DSIZE=<arm-none-eabi-size> -DJSON=<out.fit.json> -P check_fit.cmake
 # Sections are summed by where they live (address ranges of stm32f405_memory.ld): flash (everything loaded from
 # it, including the .data image), SRAM, CCM. Writes {"fits_chip", "meets_budget", the byte counts and limits}
-# and prints one line. It never fails the build: the product image links with --noinhibit-exec while the MPC is
-# still too large, and ./softjoint flash refuses an image whose .fit.json says it does not fit.
+# and prints one line. It never fails the build (the linker already refuses an image that overflows a region);
+# ./softjoint flash refuses an image whose .fit.json says it does not fit.
 execute_process(COMMAND ${SIZE} -A -d ${ELF} OUTPUT_VARIABLE table RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${SIZE} failed on ${ELF}")
