@@ -7,6 +7,15 @@
 namespace softjoint::joint {
 namespace {
 
+// A result that answers request q (the tick that applies it matches sequence, epoch and mode).
+MpcResult result_for(const MpcRequest& q) {
+  MpcResult r;
+  r.sequence = q.sequence;
+  r.epoch = q.epoch;
+  r.mode = q.mode;
+  return r;
+}
+
 using control::mpc::SolveStatus;
 
 // Faults that describe missing inputs; while disarmed they only keep the joint from arming.
@@ -305,10 +314,7 @@ MpcResult JointController::solve_position_stiffness(const MpcRequest& q) {
       x0, previous,
       control::mpc::constant_reference<float, kMpcHorizon>(q.theta_goal_rad - mpc_theta_offset_rad_, targets.p_t0_kPa,
                                                            targets.p_t1_kPa));
-  MpcResult r;
-  r.sequence = q.sequence;
-  r.epoch = q.epoch;
-  r.mode = q.mode;
+  MpcResult r = result_for(q);
   r.status = solution.status;
   r.iterations = solution.iterations;
   r.usable = solution.status == SolveStatus::kSolved || solution.status == SolveStatus::kIterationCap;
@@ -322,10 +328,7 @@ MpcResult JointController::solve_position_stiffness(const MpcRequest& q) {
 
 MpcResult JointController::solve_baseline(const MpcRequest& q) {
   const auto& solution = baseline_.solve(q.theta_rad, q.thetadot_rad_per_s, q.baseline_input_rad, q.theta_goal_rad);
-  MpcResult r;
-  r.sequence = q.sequence;
-  r.epoch = q.epoch;
-  r.mode = q.mode;
+  MpcResult r = result_for(q);
   r.baseline_input_rad = solution.first_input_rad;
   r.iterations = solution.iterations;
   r.status = solution.iterations >= config_.baseline_settings.max_iterations ? SolveStatus::kIterationCap
