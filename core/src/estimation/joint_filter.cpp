@@ -8,53 +8,78 @@ namespace softjoint::estimation {
 namespace {
 
 template <typename Scalar>
-using Vec3 = Eigen::Matrix<Scalar, kJointStates, 1>;
+using Mat5 = Eigen::Matrix<Scalar, kJointStates, kJointStates>;
 template <typename Scalar>
-using Mat3 = Eigen::Matrix<Scalar, kJointStates, kJointStates>;
+using G5 = detail::Gaussian<Scalar, kJointStates>;
+
+// With a_d = 0 the disturbance does not enter the model: it is neither propagated nor estimated.
 template <typename Scalar>
-using G3 = detail::Gaussian<Scalar, kJointStates>;
+bool has_disturbance(const JointFilterParams<Scalar>& p) {
+  return p.accel_from_disturbance_per_s2 != Scalar(0);
+}
 
 template <typename Scalar>
-Mat3<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
-  Mat3<Scalar> P = Mat3<Scalar>::Zero();
+Mat5<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
+  Mat5<Scalar> P = Mat5<Scalar>::Zero();
   P(kJointTheta, kJointTheta) = p.initial_theta_sigma_rad * p.initial_theta_sigma_rad;
   P(kJointThetaDot, kJointThetaDot) = p.initial_thetadot_sigma_rad_per_s * p.initial_thetadot_sigma_rad_per_s;
   P(kJointBias, kJointBias) = p.initial_bias_sigma_rad_per_s * p.initial_bias_sigma_rad_per_s;
+  // Without a disturbance model d is a known zero (a tiny variance keeps P definite for the health check).
+  const Scalar sd = has_disturbance(p) ? p.initial_disturbance_sigma_rad : Scalar(1e-6);
+  P(kJointDisturbance, kJointDisturbance) = sd * sd;
+  // a_u starts at its stationary spread, q_u^2 tau_u / 2.
+  P(kJointUnmodelledAccel, kJointUnmodelledAccel) = p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s *
+                                                    p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s *
+                                                    p.unmodelled_accel_time_constant_s * Scalar(0.5);
   return P;
 }
 
-// The model's thetaddot at the state x (without the process noise).
+// The model's thetaddot at the state x (without the process noise), disturbance included.
 template <typename Scalar>
-Scalar model_accel(const JointFilterParams<Scalar>& p, const G3<Scalar>& g, Scalar drive) {
+Scalar model_accel(const JointFilterParams<Scalar>& p, const G5<Scalar>& g, Scalar drive) {
   return p.accel_from_theta_per_s2 * g.x[kJointTheta] + p.accel_from_thetadot_per_s * g.x[kJointThetaDot] +
-         drive;
+         p.accel_from_disturbance_per_s2 * g.x[kJointDisturbance] + g.x[kJointUnmodelledAccel] + drive;
 }
 
 // x' = A x + [0; 1] drive on [theta, thetadot], A = [[0, 1], [a0, a1]], discretized by exp(A dt) to second
 // order: F2 = I + A dt + A^2 dt^2/2 with A^2 = [[a0, a1], [a0 a1, a0 + a1^2]], G = (I dt + A dt^2/2) [0; 1].
 // The neglected third-order term is (rho dt)^3 / 6 with rho dt <= 0.5 (validate), far below the noise at
 // 1 kHz. Q is the white-acceleration model's exact covariance for A = [[0, 1], [0, 0]]; the coupling through
-// a0, a1 changes it only at order dt^2 relative.
+// a0, a1 changes it only at order dt^2 relative. The disturbances d and a_u, constant over the step, enter like
+// the drive: their columns of F are a_d G and G; a_u decays by 1 - dt / tau_u. Their random walks add q dt to
+// their own variances; the leakage of a walk into theta and thetadot within one step is of order dt^2 smaller.
 template <typename Scalar>
-void predict_in_place(G3<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
+void predict_in_place(G5<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
   const Scalar a0 = p.accel_from_theta_per_s2;
   const Scalar a1 = p.accel_from_thetadot_per_s;
+  const Scalar ad = p.accel_from_disturbance_per_s2;
   const Scalar h2 = Scalar(0.5) * dt * dt;
-  const Scalar F[3][3] = {{Scalar(1) + a0 * h2, dt + a1 * h2, Scalar(0)},
-                          {a0 * dt + a0 * a1 * h2, Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2, Scalar(0)},
-                          {Scalar(0), Scalar(0), Scalar(1)}};
   const Scalar G[2] = {h2, dt + a1 * h2};
+  const Scalar decay = Scalar(1) - dt / p.unmodelled_accel_time_constant_s;
+  const Scalar F[5][5] = {
+      {Scalar(1) + a0 * h2, dt + a1 * h2, Scalar(0), ad * G[0], G[0]},
+      {a0 * dt + a0 * a1 * h2, Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2, Scalar(0), ad * G[1], G[1]},
+      {Scalar(0), Scalar(0), Scalar(1), Scalar(0), Scalar(0)},
+      {Scalar(0), Scalar(0), Scalar(0), Scalar(1), Scalar(0)},
+      {Scalar(0), Scalar(0), Scalar(0), Scalar(0), decay}};
   const Scalar theta = g.x[kJointTheta];
   const Scalar rate = g.x[kJointThetaDot];
-  g.x[kJointTheta] = F[0][0] * theta + F[0][1] * rate + G[0] * drive;
-  g.x[kJointThetaDot] = F[1][0] * theta + F[1][1] * rate + G[1] * drive;
+  const Scalar forcing = drive + ad * g.x[kJointDisturbance] + g.x[kJointUnmodelledAccel];
+  g.x[kJointTheta] = F[0][0] * theta + F[0][1] * rate + G[0] * forcing;
+  g.x[kJointThetaDot] = F[1][0] * theta + F[1][1] * rate + G[1] * forcing;
+  g.x[kJointUnmodelledAccel] *= decay;
 
   const Scalar qa =
       p.accel_process_noise_rad_per_s2_per_sqrt_Hz * p.accel_process_noise_rad_per_s2_per_sqrt_Hz;
   const Scalar qb = p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s * p.noise.gyro_bias_walk_rad_per_s_per_sqrt_s;
-  const Scalar Q[3][3] = {{qa * dt * dt * dt / Scalar(3), qa * h2, Scalar(0)},
-                          {qa * h2, qa * dt, Scalar(0)},
-                          {Scalar(0), Scalar(0), qb * dt}};
+  const Scalar qd = has_disturbance(p) ? p.disturbance_walk_rad_per_sqrt_s * p.disturbance_walk_rad_per_sqrt_s
+                                       : Scalar(0);
+  const Scalar qu = p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s * p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s;
+  const Scalar Q[5][5] = {{qa * dt * dt * dt / Scalar(3), qa * h2, Scalar(0), Scalar(0), Scalar(0)},
+                          {qa * h2, qa * dt, Scalar(0), Scalar(0), Scalar(0)},
+                          {Scalar(0), Scalar(0), qb * dt, Scalar(0), Scalar(0)},
+                          {Scalar(0), Scalar(0), Scalar(0), qd * dt, Scalar(0)},
+                          {Scalar(0), Scalar(0), Scalar(0), Scalar(0), qu * dt}};
   detail::propagate(g.P, F, Q);
 }
 
@@ -65,7 +90,7 @@ bool inputs_acceptable(const JointFilterParams<Scalar>& p, Scalar drive, Scalar 
 
 // Gyro: z = thetadot + bias.
 template <typename Scalar>
-std::uint16_t gyro_update(G3<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
+std::uint16_t gyro_update(G5<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
                           float gyro_raw, Scalar dt) {
   const Scalar z = static_cast<Scalar>(gyro_raw);
   if (!std::isfinite(z)) {
@@ -76,7 +101,7 @@ std::uint16_t gyro_update(G3<Scalar>& g, RejectionCounters& rejected, const Join
     ++rejected.gyro_out_of_range;
     return kGyroOutOfRange;
   }
-  const Scalar H[3] = {Scalar(0), Scalar(1), Scalar(1)};
+  const Scalar H[5] = {Scalar(0), Scalar(1), Scalar(1), Scalar(0), Scalar(0)};
   const Scalar nu = z - g.x[kJointThetaDot] - g.x[kJointBias];
   const Scalar r = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz * p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / dt;
   switch (detail::scalar_update(g, H, nu, r, p.gates.innovation_gate_chi2)) {
@@ -93,7 +118,7 @@ std::uint16_t gyro_update(G3<Scalar>& g, RejectionCounters& rejected, const Join
 
 // Accelerometer angle against h(x) = atan2(g sin theta - r thetaddot(x), g cos theta - r thetadot^2).
 template <typename Scalar>
-std::uint16_t accel_update(G3<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
+std::uint16_t accel_update(G5<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
                            const ImuSample& imu, Scalar drive, Scalar dt) {
   const Scalar fx = static_cast<Scalar>(imu.accel_x_m_per_s2);
   const Scalar fy = static_cast<Scalar>(imu.accel_y_m_per_s2);
@@ -123,8 +148,9 @@ std::uint16_t accel_update(G3<Scalar>& g, RejectionCounters& rejected, const Joi
     return kAccelNormOutOfRange;
   }
   // d atan2(u, v) = (v du - u dv) / (u^2 + v^2)
-  const Scalar H[3] = {(v * (grav * cos_t - r * p.accel_from_theta_per_s2) + u * grav * sin_t) / n2,
-                       (-v * r * p.accel_from_thetadot_per_s + Scalar(2) * u * r * thetadot) / n2, Scalar(0)};
+  const Scalar H[5] = {(v * (grav * cos_t - r * p.accel_from_theta_per_s2) + u * grav * sin_t) / n2,
+                       (-v * r * p.accel_from_thetadot_per_s + Scalar(2) * u * r * thetadot) / n2, Scalar(0),
+                       -v * r * p.accel_from_disturbance_per_s2 / n2, -v * r / n2};
   const Scalar nu = detail::wrap_angle(accel_angle_rad(fx, fy) - std::atan2(u, v));
   // Isotropic accelerometer noise sigma_f turns into sigma_f / |f| of angle; an unmodelled tangential
   // acceleration e moves -f_x by r e, and the angle by v r e / |f|^2.
@@ -156,6 +182,8 @@ JointFilterOutput<Scalar> output_of(const JointFilterState<Scalar>& s, std::uint
   out.theta_rad = s.x(kJointTheta);
   out.thetadot_rad_per_s = s.x(kJointThetaDot);
   out.gyro_bias_rad_per_s = s.x(kJointBias);
+  out.disturbance_rad = s.x(kJointDisturbance);
+  out.unmodelled_accel_rad_per_s2 = s.x(kJointUnmodelledAccel);
   out.theta_sigma_rad = std::sqrt(s.P(kJointTheta, kJointTheta));
   out.flags = flags;
   return out;
@@ -164,7 +192,7 @@ JointFilterOutput<Scalar> output_of(const JointFilterState<Scalar>& s, std::uint
 // Stores g into the state if it is healthy; otherwise falls back to the estimate before the step (zero if
 // that was corrupt too) with the initial covariance. Returns whether a repair was needed.
 template <typename Scalar>
-bool commit(JointFilterState<Scalar>& s, const JointFilterParams<Scalar>& p, const G3<Scalar>& g) {
+bool commit(JointFilterState<Scalar>& s, const JointFilterParams<Scalar>& p, const G5<Scalar>& g) {
   if (detail::healthy(g)) {
     detail::store(g, s.x, s.P);
     return false;
@@ -189,6 +217,11 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
                            p.lever_arm_m,
                            p.accel_from_theta_per_s2,
                            p.accel_from_thetadot_per_s,
+                           p.accel_from_disturbance_per_s2,
+                           p.disturbance_walk_rad_per_sqrt_s,
+                           p.initial_disturbance_sigma_rad,
+                           p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
+                           p.unmodelled_accel_time_constant_s,
                            p.initial_theta_sigma_rad,
                            p.initial_thetadot_sigma_rad_per_s,
                            p.initial_bias_sigma_rad_per_s};
@@ -196,17 +229,22 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
     if (!std::isfinite(v)) return FilterParamsStatus::kNonFinite;
   }
   if (p.accel_process_noise_rad_per_s2_per_sqrt_Hz < Scalar(0) || p.unmodelled_accel_rad_per_s2 < Scalar(0) ||
-      p.unmodelled_accel_fraction < Scalar(0)) {
+      p.unmodelled_accel_fraction < Scalar(0) || p.disturbance_walk_rad_per_sqrt_s < Scalar(0) ||
+      p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s < Scalar(0)) {
     return FilterParamsStatus::kNegativeProcessNoise;
   }
   if (p.lever_arm_m < Scalar(0)) return FilterParamsStatus::kNegativeLeverArm;
   if (!(p.initial_theta_sigma_rad > Scalar(0)) || !(p.initial_thetadot_sigma_rad_per_s > Scalar(0)) ||
-      !(p.initial_bias_sigma_rad_per_s > Scalar(0))) {
+      !(p.initial_bias_sigma_rad_per_s > Scalar(0)) || !(p.initial_disturbance_sigma_rad > Scalar(0))) {
     return FilterParamsStatus::kNonPositiveInitialSigma;
   }
   // sqrt|a_theta| + |a_thetadot| bounds the magnitude of the eigenvalues of [[0, 1], [a_theta, a_thetadot]].
   const Scalar rho = std::sqrt(std::abs(p.accel_from_theta_per_s2)) + std::abs(p.accel_from_thetadot_per_s);
   if (rho * p.gates.max_step_s > Scalar(0.5)) return FilterParamsStatus::kStepTooLongForModel;
+  // a_u decays by 1 - dt / tau_u per step: tau_u must be well above the longest step.
+  if (!(p.unmodelled_accel_time_constant_s >= Scalar(2) * p.gates.max_step_s)) {
+    return FilterParamsStatus::kStepTooLongForModel;
+  }
   return FilterParamsStatus::kOk;
 }
 
@@ -214,7 +252,7 @@ template <typename Scalar>
 JointFilterState<Scalar> joint_filter_reset(const JointFilterParams<Scalar>& params, Scalar theta_rad,
                                             Scalar thetadot_rad_per_s, Scalar gyro_bias_rad_per_s) {
   JointFilterState<Scalar> s;
-  s.x << theta_rad, thetadot_rad_per_s, gyro_bias_rad_per_s;
+  s.x << theta_rad, thetadot_rad_per_s, gyro_bias_rad_per_s, Scalar(0), Scalar(0);
   s.P = initial_covariance(params);
   s.rejected = RejectionCounters{};
   return s;
@@ -227,7 +265,7 @@ bool joint_filter_predict(JointFilterState<Scalar>& state, const JointFilterPara
     ++state.rejected.bad_step;
     return false;
   }
-  G3<Scalar> g = detail::load(state.x, state.P);
+  G5<Scalar> g = detail::load(state.x, state.P);
   predict_in_place(g, params, drive_rad_per_s2, dt_s);
   commit(state, params, g);
   return true;
@@ -242,7 +280,7 @@ JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state,
     ++state.rejected.bad_step;
     return output_of(state, kStepSkipped);
   }
-  G3<Scalar> g = detail::load(state.x, state.P);
+  G5<Scalar> g = detail::load(state.x, state.P);
   predict_in_place(g, params, drive, dt_s);
   std::uint16_t flags = gyro_update(g, state.rejected, params, input.imu.gyro_z_rad_per_s, dt_s);
   flags = static_cast<std::uint16_t>(flags | accel_update(g, state.rejected, params, input.imu, drive, dt_s));

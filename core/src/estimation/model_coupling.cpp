@@ -11,6 +11,7 @@ ModelAccelRow<Scalar> accel_row_from_model(const model::ContinuousModel& m) {
   row.from_p1_rad_per_s2_per_kPa = static_cast<Scalar>(m.A(model::kThetaDot, model::kP1));
   row.from_pd0_rad_per_s2_per_kPa = static_cast<Scalar>(m.B(model::kThetaDot, 0));
   row.from_pd1_rad_per_s2_per_kPa = static_cast<Scalar>(m.B(model::kThetaDot, 1));
+  row.from_disturbance_per_s2 = static_cast<Scalar>(-m.A(model::kThetaDot, model::kTheta));
   return row;
 }
 
@@ -18,6 +19,7 @@ template <typename Scalar>
 void apply_accel_row(const ModelAccelRow<Scalar>& row, JointFilterParams<Scalar>* params) {
   params->accel_from_theta_per_s2 = row.from_theta_per_s2;
   params->accel_from_thetadot_per_s = row.from_thetadot_per_s;
+  params->accel_from_disturbance_per_s2 = row.from_disturbance_per_s2;
 }
 
 template ModelAccelRow<float> accel_row_from_model(const model::ContinuousModel&);

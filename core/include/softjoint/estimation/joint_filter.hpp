@@ -1,10 +1,25 @@
 #pragma once
 // Extended Kalman filter for the joint angle with the joint model in the prediction.
 //
-// State x = [theta (rad), thetadot (rad/s), gyro bias (rad/s)]  (JointIndex below).
+// State x = [theta (rad), thetadot (rad/s), gyro bias (rad/s), disturbance d (rad),
+//            unmodelled acceleration a_u (rad/s^2)]  (JointIndex below).
 // Process model (continuous time):
-//   thetadot' = thetaddot = a_theta theta + a_thetadot thetadot + drive + w,   w white, density q_a
+//   thetadot' = thetaddot = a_theta theta + a_thetadot thetadot + a_d d + drive + a_u + w,  w white, density q_a
 //   bias'     = w_b,                                                          w_b white, density q_b
+//   d'        = w_d,                                                          w_d white, density q_d
+//   a_u'      = -a_u / tau_u + w_u,                                           w_u white, density q_u
+// Two disturbances on two time scales. a_u is fast and returns to zero (a first-order Gauss-Markov process):
+// it follows what the linear model gets wrong in motion (on the reference plant the identified plane's dynamics
+// are several times slower than the joint's), measured by the gyro's rate of change, so that the link
+// acceleration removed from the accelerometer is the real one and the gyro bias is not dragged by model
+// error. Without a joint model (all a_* zero) it is the classic constant-acceleration kinematic filter.
+// d is the unmeasured disturbance of offset-free control (Muske and Badgwell 2002, Pannocchia and Rawlings
+// 2003): for the equilibrium-plane model it is an equilibrium-angle offset, theta_e = alpha_1 + alpha_2 P_0 +
+// alpha_3 P_1 + d, so a_d = K_s / I. It collects what the linear plane gets wrong at rest (curvature, the
+// hysteresis branch, gravity, a sustained external torque) so that the model's error no longer pulls the angle
+// estimate, and the MPC removes it (core/joint). It is detectable: at rest thetaddot = 0 ties d to theta,
+// which the accelerometer measures, and in motion the gyro's rate of change measures a_d d directly. With
+// a_d = 0 (no joint model) d does not enter the dynamics, is not estimated and stays at zero.
 // a_theta and a_thetadot are the model's A-row coefficients (params); drive is the state-independent part of
 // the model's thetaddot, passed in every step (see model_coupling.hpp: for the paper's model a_theta = 0,
 // a_thetadot = -K_d/I and drive = K_s (alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) / I). With everything
@@ -37,8 +52,14 @@
 
 namespace softjoint::estimation {
 
-enum JointIndex : int { kJointTheta = 0, kJointThetaDot = 1, kJointBias = 2 };
-inline constexpr int kJointStates = 3;
+enum JointIndex : int {
+  kJointTheta = 0,
+  kJointThetaDot = 1,
+  kJointBias = 2,
+  kJointDisturbance = 3,
+  kJointUnmodelledAccel = 4,
+};
+inline constexpr int kJointStates = 5;
 
 template <typename Scalar>
 struct JointFilterParams {
@@ -61,10 +82,20 @@ struct JointFilterParams {
   // The model's thetaddot row: d thetaddot / d theta (1/s^2) and d thetaddot / d thetadot (1/s).
   Scalar accel_from_theta_per_s2 = Scalar(0);
   Scalar accel_from_thetadot_per_s = Scalar(0);
+  // d thetaddot / d d (1/s^2): how the disturbance enters the acceleration; 0 switches the disturbance off.
+  Scalar accel_from_disturbance_per_s2 = Scalar(0);
+  // Random walk of d (rad/sqrt(s)): sets how fast the disturbance estimate follows a change (its time constant
+  // is roughly sigma_theta_at_rest / (q_d)); too fast and transient model errors leak into it.
+  Scalar disturbance_walk_rad_per_sqrt_s = Scalar(0.02);
+  // The fast unmodelled acceleration a_u: its random-walk density (rad/s^2/sqrt(s)) and its time constant (s).
+  // The density is a jerk budget: 100 rad/s^2 built up within about 50 ms is 100 / sqrt(0.05) = 450.
+  Scalar unmodelled_accel_walk_rad_per_s2_per_sqrt_s = Scalar(300);
+  Scalar unmodelled_accel_time_constant_s = Scalar(0.05);
   // Initial standard deviations (reset()).
   Scalar initial_theta_sigma_rad = Scalar(0.5);
   Scalar initial_thetadot_sigma_rad_per_s = Scalar(1);
   Scalar initial_bias_sigma_rad_per_s = Scalar(0.1);  // 5.7 deg/s: PLANT.md's bias "up to a few deg/s"
+  Scalar initial_disturbance_sigma_rad = Scalar(0.1);  // a few degrees: the plane's typical error
 };
 
 template <typename Scalar>
@@ -72,7 +103,7 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& params);
 
 template <typename Scalar>
 struct JointFilterState {
-  Eigen::Matrix<Scalar, kJointStates, 1> x;             // [theta, thetadot, bias]
+  Eigen::Matrix<Scalar, kJointStates, 1> x;             // [theta, thetadot, bias, disturbance, a_u]
   Eigen::Matrix<Scalar, kJointStates, kJointStates> P;  // covariance, symmetric positive definite
   RejectionCounters rejected;
   std::uint32_t consecutive_refusals = 0;  // IMU steps in a row whose gyro or accelerometer was gated out
@@ -89,6 +120,8 @@ struct JointFilterOutput {
   Scalar theta_rad;
   Scalar thetadot_rad_per_s;
   Scalar gyro_bias_rad_per_s;
+  Scalar disturbance_rad;
+  Scalar unmodelled_accel_rad_per_s2;
   Scalar theta_sigma_rad;  // sqrt(P(theta, theta)) after the step
   std::uint16_t flags;     // StepFlag bits
 };

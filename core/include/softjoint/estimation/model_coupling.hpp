@@ -19,6 +19,9 @@ struct ModelAccelRow {
   Scalar from_p1_rad_per_s2_per_kPa = Scalar(0);
   Scalar from_pd0_rad_per_s2_per_kPa = Scalar(0);
   Scalar from_pd1_rad_per_s2_per_kPa = Scalar(0);
+  // How an equilibrium-angle offset d (the filter's disturbance state) enters: where theta does, with the
+  // opposite sign (theta_e - theta = plane(P) + d - theta). Zero for a model without a restoring term (Eq. 7).
+  Scalar from_disturbance_per_s2 = Scalar(0);
 
   // The filter's drive input: the pressure-dependent part of thetaddot.
   Scalar drive_rad_per_s2(Scalar p0_kPa, Scalar p1_kPa, Scalar pd0_kPa, Scalar pd1_kPa) const {
@@ -31,7 +34,7 @@ struct ModelAccelRow {
 template <typename Scalar>
 ModelAccelRow<Scalar> accel_row_from_model(const model::ContinuousModel& model);
 
-// Copies the state-dependent coefficients into the filter's parameters (validate them again afterwards:
+// Copies the state-dependent coefficients (theta, thetadot, disturbance) into the filter's parameters (validate them again afterwards:
 // a stiff model may need a shorter gates.max_step_s).
 template <typename Scalar>
 void apply_accel_row(const ModelAccelRow<Scalar>& row, JointFilterParams<Scalar>* params);
