@@ -20,11 +20,8 @@ StiffnessParamsStatus make_stiffness_target_params(const model::JointParams& joi
   // validate() guarantees alpha_2 and alpha_3 are finite, non-zero and of opposite sign.
   if (model::validate(joint) != model::ParamsStatus::kOk) return StiffnessParamsStatus::kInvalidJointModel;
   StiffnessTargetParams<double> p = with_limits(limits);
-  // theta_goal >= 0 moves P_1 by M |theta| and plane(P_S, P_S + M theta) - plane(P_S, P_S) = alpha_3 M theta,
-  // which is theta for M = 1/alpha_3. For theta_goal < 0 P_0 moves: alpha_2 M |theta| = theta for M =
-  // -1/alpha_2.
-  p.slope_positive_kPa_per_rad = 1.0 / joint.alpha3_rad_per_kPa;
-  p.slope_negative_kPa_per_rad = -1.0 / joint.alpha2_rad_per_kPa;
+  p.alpha2_rad_per_kPa = joint.alpha2_rad_per_kPa;
+  p.alpha3_rad_per_kPa = joint.alpha3_rad_per_kPa;
   const StiffnessParamsStatus status = validate(p);
   if (status == StiffnessParamsStatus::kOk) *out = p;
   return status;
@@ -33,8 +30,7 @@ StiffnessParamsStatus make_stiffness_target_params(const model::JointParams& joi
 StiffnessParamsStatus make_stiffness_target_params(double slope_kPa_per_rad, const StiffnessLimits& limits,
                                                    StiffnessTargetParams<double>* out) {
   StiffnessTargetParams<double> p = with_limits(limits);
-  p.slope_positive_kPa_per_rad = slope_kPa_per_rad;
-  p.slope_negative_kPa_per_rad = slope_kPa_per_rad;
+  p.explicit_slope_kPa_per_rad = slope_kPa_per_rad;
   const StiffnessParamsStatus status = validate(p);
   if (status == StiffnessParamsStatus::kOk) *out = p;
   return status;
@@ -63,7 +59,7 @@ const char* to_string(StiffnessTargetStatus status) {
     case StiffnessTargetStatus::kOk:
       return "ok";
     case StiffnessTargetStatus::kNonFiniteInput:
-      return "theta_goal or P_S is NaN or infinite";
+      return "theta_goal, P_S or the plane offset is NaN or infinite";
     case StiffnessTargetStatus::kStiffnessPressureOutOfRange:
       return "P_S is outside its configured range; refused, not clamped";
   }
@@ -72,8 +68,8 @@ const char* to_string(StiffnessTargetStatus status) {
 
 // Both precisions are compiled in every build so the template is checked with the project's warnings.
 template StiffnessTargetStatus compute_pressure_targets<float>(const StiffnessTargetParams<float>&, float,
-                                                               float, PressureTargets<float>*);
+                                                               float, float, PressureTargets<float>*);
 template StiffnessTargetStatus compute_pressure_targets<double>(const StiffnessTargetParams<double>&, double,
-                                                                double, PressureTargets<double>*);
+                                                                double, double, PressureTargets<double>*);
 
 }  // namespace softjoint::control

@@ -86,7 +86,7 @@ int main() {
   volatile float goal_rad = 0.4f;
   out.value("icount.pressure_targets", per_call([&] {
     control::PressureTargets<float> targets;
-    control::compute_pressure_targets(st, static_cast<float>(goal_rad), 50.0f, &targets);
+    control::compute_pressure_targets(st, static_cast<float>(goal_rad), 50.0f, 0.05f, &targets);
     g_sink = targets.p_t1_kPa;
   }));
 

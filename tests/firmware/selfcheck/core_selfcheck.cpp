@@ -178,21 +178,22 @@ void check_pid(Printer& out) {
   out.value("pid.derivative", pid.state().derivative);
 }
 
-// core/control/stiffness_targets: Eq. 14 with the default M, both signs of theta_goal, and a clamped case.
+// core/control/stiffness_targets: consistent targets on the model's plane (offset 0.05 rad), both sides of the
+// balanced angle, and a goal beyond the plane's reach (clamped).
 void check_stiffness_targets(Printer& out) {
   using namespace softjoint::control;
   StiffnessTargetParams<double> params_double;
   out.value("stiffness.make_params", static_cast<std::int32_t>(make_stiffness_target_params(
                                          softjoint::model::JointParams{}, StiffnessLimits{}, &params_double)));
   const StiffnessTargetParams<float> params = params_double.cast<float>();
-  const float goals_rad[] = {0.4f, -0.3f, 1.2f};
+  const float goals_rad[] = {0.4f, -0.3f, 2.5f};
   const char* labels[][3] = {{"stiffness.pos.status", "stiffness.pos.p_t0", "stiffness.pos.p_t1"},
                              {"stiffness.neg.status", "stiffness.neg.p_t0", "stiffness.neg.p_t1"},
                              {"stiffness.clamped.status", "stiffness.clamped.p_t0", "stiffness.clamped.p_t1"}};
   for (int i = 0; i < 3; ++i) {
     PressureTargets<float> targets;
     out.value(labels[i][0], static_cast<std::int32_t>(compute_pressure_targets(params, goals_rad[i], 50.0f,
-                                                                                 &targets)));
+                                                                                 0.05f, &targets)));
     out.value(labels[i][1], targets.p_t0_kPa);
     out.value(labels[i][2], targets.p_t1_kPa);
   }

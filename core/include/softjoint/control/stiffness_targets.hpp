@@ -1,27 +1,29 @@
 #pragma once
 // Target pressures P_T0, P_T1 for the MPC's low-weight pressure cost (paper Eq. 14, read with ERRATA.md item
-// 5).
+// 5), made consistent with the angle goal so that offset-free control is possible.
 //
-//   P_T = M |theta_goal| + P_S
-//   theta_goal >= 0:  P_T0 = P_S,  P_T1 = P_T      (bladder 1 is on the inside of the bend)
-//   theta_goal <  0:  P_T0 = P_T,  P_T1 = P_S      (bladder 0 is on the inside)
+// The paper:  P_T = M |theta_goal| + P_S;  theta_goal >= 0: P_T0 = P_S, P_T1 = P_T;  else P_T0 = P_T, P_T1 = P_S.
 //
-// P_S, the stiffness pressure, sets the pressure sum and so the stiffness; M lowers the inside bladder so
-// that the targets agree with the angle goal. With the model's steady-state plane theta = alpha_1 + alpha_2
-// P_0 + alpha_3 P_1, the default slope is
-//   M = 1 / alpha_3 for theta_goal >= 0,   M = -1 / alpha_2 for theta_goal < 0,
-// which gives, for either sign and either sign convention of the alphas,
-//   plane(P_T0, P_T1) - plane(P_S, P_S) = theta_goal   exactly,
-// i.e. the targets move the plane's angle by exactly theta_goal from the balanced point P_0 = P_1 = P_S. They
-// lie on theta = theta_goal itself when plane(P_S, P_S) = alpha_1 + (alpha_2 + alpha_3) P_S is zero (alpha_1
-// = 0 and alpha_2 = -alpha_3); otherwise they are off by that offset, which the MPC's angle cost (weight Q >>
-// S) removes. A wrong M makes the pressure cost fight the angle cost: with |alpha| = 0.015 rad/kPa, 60 deg
-// needs P_0 - P_1 of 1.047 / 0.015 = 70 kPa. An explicit M (paper: negative) overrides the default for both
-// signs.
+// P_S, the stiffness pressure, sets the pressure level and so the stiffness; the inside bladder is lowered so
+// that the targets agree with the angle goal. The MPC's cost is Q (theta_goal - theta)^2 + S |P - P_T|^2; at
+// rest theta follows the model's plane theta = c + alpha_2 P_0 + alpha_3 P_1, where c = alpha_1 + d holds the
+// disturbance estimate d of the offset-free controller (core/joint). If the targets do not lie on the line
+// plane(P) = theta_goal, the optimum trades angle against pressure and stops short of the goal by
+// S / (S + Q |alpha|^2) of the targets' error (about 6 % with the tuned weights: 0.3 deg for 5 deg). So the
+// targets are computed ON that line ("consistent"), for the plane offset c of this very MPC step:
+//   theta_bal = c + (alpha_2 + alpha_3) P_S              the angle with both bladders at P_S
+//   delta     = theta_goal - theta_bal
+//   the bladder whose slope has the opposite sign of delta is lowered by |delta / alpha_i|, the other stays
+//   at P_S. This is Eq. 14 with M = 1/alpha_3 (theta_goal above theta_bal) or -1/alpha_2 (below), measured from
+//   theta_bal instead of 0: for theta_bal = 0 it is exactly the paper's rule with the model's M.
+//   If the lowered bladder would go below P_min it stays at P_min and the other one rises to keep the targets on
+//   the line (P_S then no longer sets the outside pressure: the goal needs more difference than P_S leaves);
+//   only if that one would pass P_max are the targets clamped and flagged (the goal is beyond the model's reach).
+// An explicit M (paper: negative) instead applies Eq. 14 literally for both signs and ignores c; it is kept to
+// compare with the paper, and it leaves the offset described above.
 //
-// The inside target can fall below P_min (for example P_S = 50 kPa and 60 deg asks for -20 kPa); the targets
-// are then clamped to [P_min, P_max] and flagged. A P_S outside its configured range is refused, not clamped:
-// it is an operator or bus command, and silently changing the stiffness asked for would hide the mistake.
+// A P_S outside its configured range is refused, not clamped: it is an operator or bus command, and silently
+// changing the stiffness asked for would hide the mistake.
 //
 // Templated on Scalar so the MPC can call it in float on the firmware; the parameters are built once, in
 // double, by make_stiffness_target_params() and cast.
@@ -34,18 +36,23 @@ namespace softjoint::control {
 
 template <typename Scalar>
 struct StiffnessTargetParams {
-  Scalar slope_positive_kPa_per_rad = Scalar(0);  // M used when theta_goal >= 0
-  Scalar slope_negative_kPa_per_rad = Scalar(0);  // M used when theta_goal < 0
+  // Consistent targets: the model's plane slopes (rad/kPa). Both zero: Eq. 14 with the explicit M below.
+  Scalar alpha2_rad_per_kPa = Scalar(0);
+  Scalar alpha3_rad_per_kPa = Scalar(0);
+  Scalar explicit_slope_kPa_per_rad = Scalar(0);  // M of the literal Eq. 14 (used only without the plane)
   Scalar stiffness_pressure_min_kPa = Scalar(0);  // accepted range of P_S
   Scalar stiffness_pressure_max_kPa = Scalar(0);
   Scalar pressure_min_kPa = Scalar(0);  // bladder limits P_min, P_max the targets are clamped to
   Scalar pressure_max_kPa = Scalar(0);
 
+  bool consistent() const { return alpha2_rad_per_kPa != Scalar(0) && alpha3_rad_per_kPa != Scalar(0); }
+
   template <typename Other>
   StiffnessTargetParams<Other> cast() const {
-    return {static_cast<Other>(slope_positive_kPa_per_rad), static_cast<Other>(slope_negative_kPa_per_rad),
-            static_cast<Other>(stiffness_pressure_min_kPa), static_cast<Other>(stiffness_pressure_max_kPa),
-            static_cast<Other>(pressure_min_kPa),           static_cast<Other>(pressure_max_kPa)};
+    return {static_cast<Other>(alpha2_rad_per_kPa),         static_cast<Other>(alpha3_rad_per_kPa),
+            static_cast<Other>(explicit_slope_kPa_per_rad), static_cast<Other>(stiffness_pressure_min_kPa),
+            static_cast<Other>(stiffness_pressure_max_kPa), static_cast<Other>(pressure_min_kPa),
+            static_cast<Other>(pressure_max_kPa)};
   }
 };
 
@@ -75,7 +82,7 @@ enum class StiffnessTargetStatus {
 const char* to_string(StiffnessParamsStatus status);
 const char* to_string(StiffnessTargetStatus status);
 
-// Default M from the model's plane: 1/alpha_3 for theta_goal >= 0 and -1/alpha_2 for theta_goal < 0.
+// Consistent targets on the model's plane (alpha_2, alpha_3 of opposite sign).
 StiffnessParamsStatus make_stiffness_target_params(const model::JointParams& joint,
                                                    const StiffnessLimits& limits,
                                                    StiffnessTargetParams<double>* out);
@@ -86,7 +93,7 @@ StiffnessParamsStatus make_stiffness_target_params(double slope_kPa_per_rad, con
 template <typename Scalar>
 StiffnessParamsStatus validate(const StiffnessTargetParams<Scalar>& p) {
   using std::isfinite;
-  if (!isfinite(p.slope_positive_kPa_per_rad) || !isfinite(p.slope_negative_kPa_per_rad) ||
+  if (!isfinite(p.alpha2_rad_per_kPa) || !isfinite(p.alpha3_rad_per_kPa) || !isfinite(p.explicit_slope_kPa_per_rad) ||
       !isfinite(p.stiffness_pressure_min_kPa) || !isfinite(p.stiffness_pressure_max_kPa) ||
       !isfinite(p.pressure_min_kPa) || !isfinite(p.pressure_max_kPa)) {
     return StiffnessParamsStatus::kNonFinite;
@@ -106,37 +113,60 @@ template <typename Scalar>
 struct PressureTargets {
   Scalar p_t0_kPa = Scalar(0);  // target of bladder 0
   Scalar p_t1_kPa = Scalar(0);  // target of bladder 1
-  bool clamped_t0 = false;      // Eq. 14 asked for a value outside [P_min, P_max]; it was limited
-  bool clamped_t1 = false;
+  bool clamped_t0 = false;      // the rule asked for a value outside [P_min, P_max]; it was limited (consistent
+  bool clamped_t1 = false;      // targets: the goal is beyond what the plane reaches within the limits)
   bool clamped() const { return clamped_t0 || clamped_t1; }
 };
 
-// Eq. 14. `p` must have passed validate(). On a refusal `*out` is left untouched, so the caller keeps the
-// last good targets.
+namespace detail {
+template <typename Scalar>
+Scalar clamp(Scalar v, Scalar lo, Scalar hi) {
+  return v < lo ? lo : (v > hi ? hi : v);
+}
+}  // namespace detail
+
+// The targets for one MPC step. plane_offset_rad is c = alpha_1 + d of the plane the MPC predicts with (ignored
+// by the literal Eq. 14). `p` must have passed validate(). On a refusal `*out` is left untouched, so the caller
+// keeps the last good targets.
 template <typename Scalar>
 StiffnessTargetStatus compute_pressure_targets(const StiffnessTargetParams<Scalar>& p, Scalar theta_goal_rad,
-                                               Scalar stiffness_pressure_kPa, PressureTargets<Scalar>* out) {
+                                               Scalar stiffness_pressure_kPa, Scalar plane_offset_rad,
+                                               PressureTargets<Scalar>* out) {
   using std::isfinite;
-  if (!isfinite(theta_goal_rad) || !isfinite(stiffness_pressure_kPa)) {
+  if (!isfinite(theta_goal_rad) || !isfinite(stiffness_pressure_kPa) || !isfinite(plane_offset_rad)) {
     return StiffnessTargetStatus::kNonFiniteInput;
   }
   if (stiffness_pressure_kPa < p.stiffness_pressure_min_kPa ||
       stiffness_pressure_kPa > p.stiffness_pressure_max_kPa) {
     return StiffnessTargetStatus::kStiffnessPressureOutOfRange;
   }
-  const bool positive = theta_goal_rad >= Scalar(0);
-  const Scalar slope = positive ? p.slope_positive_kPa_per_rad : p.slope_negative_kPa_per_rad;
-  const Scalar inside = slope * std::abs(theta_goal_rad) + stiffness_pressure_kPa;  // P_T
-  const Scalar t0 = positive ? stiffness_pressure_kPa : inside;
-  const Scalar t1 = positive ? inside : stiffness_pressure_kPa;
-
+  const Scalar lo = p.pressure_min_kPa;
+  const Scalar hi = p.pressure_max_kPa;
+  Scalar t[2];
+  if (p.consistent()) {
+    const Scalar alpha[2] = {p.alpha2_rad_per_kPa, p.alpha3_rad_per_kPa};
+    const Scalar delta = theta_goal_rad - (plane_offset_rad + (alpha[0] + alpha[1]) * stiffness_pressure_kPa);
+    // Lowering bladder i by x moves the plane by -alpha_i x: lower the one whose slope opposes delta.
+    const int inside = delta * alpha[0] < Scalar(0) ? 0 : 1;
+    const int outside = 1 - inside;
+    t[outside] = stiffness_pressure_kPa;
+    t[inside] = stiffness_pressure_kPa + delta / alpha[inside];
+    if (t[inside] < lo) {
+      // Keep the targets on the line: the outside bladder takes what the inside one cannot give.
+      t[inside] = lo;
+      t[outside] = (theta_goal_rad - plane_offset_rad - alpha[inside] * lo) / alpha[outside];
+    }
+  } else {
+    const bool positive = theta_goal_rad >= Scalar(0);
+    const Scalar inside = p.explicit_slope_kPa_per_rad * std::abs(theta_goal_rad) + stiffness_pressure_kPa;  // P_T
+    t[0] = positive ? stiffness_pressure_kPa : inside;
+    t[1] = positive ? inside : stiffness_pressure_kPa;
+  }
   PressureTargets<Scalar> r;
-  r.clamped_t0 = t0 < p.pressure_min_kPa || t0 > p.pressure_max_kPa;
-  r.clamped_t1 = t1 < p.pressure_min_kPa || t1 > p.pressure_max_kPa;
-  r.p_t0_kPa =
-      t0 < p.pressure_min_kPa ? p.pressure_min_kPa : (t0 > p.pressure_max_kPa ? p.pressure_max_kPa : t0);
-  r.p_t1_kPa =
-      t1 < p.pressure_min_kPa ? p.pressure_min_kPa : (t1 > p.pressure_max_kPa ? p.pressure_max_kPa : t1);
+  r.clamped_t0 = t[0] < lo || t[0] > hi;
+  r.clamped_t1 = t[1] < lo || t[1] > hi;
+  r.p_t0_kPa = detail::clamp(t[0], lo, hi);
+  r.p_t1_kPa = detail::clamp(t[1], lo, hi);
   *out = r;
   return StiffnessTargetStatus::kOk;
 }
