@@ -51,6 +51,7 @@ const std::vector<Field>& fields() {
       SJ_E("mpc_model", Kind::kMpcModel, "equilibrium_plane|paper"),
       SJ_E("discretization", Kind::kDiscretization, "tustin|zoh"),
       SJ_E("filter_model", Kind::kFilterModel, "constant_velocity|paper_torque|equilibrium_plane"),
+      SJ_B("offset_free", offset_free),
       // MPC cost (mpc_types.hpp).
       SJ_D("mpc_weight.angle_per_rad2", mpc_weights.angle_per_rad2, "1/rad^2", false),
       SJ_D("mpc_weight.velocity_per_rad2_s2", mpc_weights.velocity_per_rad2_s2, "s^2/rad^2", false),
@@ -97,6 +98,11 @@ const std::vector<Field>& fields() {
       SJ_F("filter.initial_theta_sigma_rad", filter.initial_theta_sigma_rad, "rad"),
       SJ_F("filter.initial_thetadot_sigma_rad_per_s", filter.initial_thetadot_sigma_rad_per_s, "rad/s"),
       SJ_F("filter.initial_bias_sigma_rad_per_s", filter.initial_bias_sigma_rad_per_s, "rad/s"),
+      SJ_F("filter.disturbance_walk_rad_per_sqrt_s", filter.disturbance_walk_rad_per_sqrt_s, "rad/sqrt(s)"),
+      SJ_F("filter.initial_disturbance_sigma_rad", filter.initial_disturbance_sigma_rad, "rad"),
+      SJ_F("filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s", filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
+           "rad/s^2/sqrt(s)"),
+      SJ_F("filter.unmodelled_accel_time_constant_s", filter.unmodelled_accel_time_constant_s, "s"),
       // Stiffness targets (stiffness_targets.hpp).
       SJ_D("stiffness.stiffness_pressure_min_kPa", stiffness_limits.stiffness_pressure_min_kPa, "kPa", false),
       SJ_D("stiffness.stiffness_pressure_max_kPa", stiffness_limits.stiffness_pressure_max_kPa, "kPa", false),

@@ -34,21 +34,14 @@ bool within(float value, double lo, double hi) {
   return std::isfinite(value) && static_cast<double>(value) >= lo && static_cast<double>(value) <= hi;
 }
 
-// The thetaddot row the Kalman filter predicts with (see FilterModel).
+// The thetaddot row the Kalman filter predicts with (see FilterModel), read off the model itself.
 estimation::ModelAccelRow<float> filter_accel_row(const ControllerConfig& c) {
-  const model::JointParams& j = c.joint;
   switch (c.filter_model) {
     case FilterModel::kPaperTorque:
-      return estimation::accel_row_from_model<float>(model::continuous_model(j));
-    case FilterModel::kEquilibriumPlane: {
-      const double ks_over_i = j.stiffness_Nm_per_rad / j.inertia_kg_m2;
-      estimation::ModelAccelRow<float> row;
-      row.from_theta_per_s2 = static_cast<float>(-ks_over_i);
-      row.from_thetadot_per_s = static_cast<float>(-j.damping_Nm_s_per_rad / j.inertia_kg_m2);
-      row.from_p0_rad_per_s2_per_kPa = static_cast<float>(ks_over_i * j.alpha2_rad_per_kPa);
-      row.from_p1_rad_per_s2_per_kPa = static_cast<float>(ks_over_i * j.alpha3_rad_per_kPa);
-      return row;
-    }
+      return estimation::accel_row_from_model<float>(model::continuous_model(c.joint, model::ModelStructure::kPaper));
+    case FilterModel::kEquilibriumPlane:
+      return estimation::accel_row_from_model<float>(
+          model::continuous_model(c.joint, model::ModelStructure::kEquilibriumPlane));
     case FilterModel::kConstantVelocity:
       break;
   }
@@ -131,10 +124,11 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   config_ = c;
   filter_params_ = filter;
   accel_row_ = row;
-  accel_offset_rad_per_s2_ = c.filter_model == FilterModel::kEquilibriumPlane
-                                 ? static_cast<float>(c.joint.stiffness_Nm_per_rad * c.joint.alpha1_rad /
-                                                      c.joint.inertia_kg_m2)
-                                 : 0.0f;
+  // The plane's offset alpha_1 enters the filter's model like the disturbance does (theta_e = alpha_1 + ... + d).
+  accel_offset_rad_per_s2_ = row.from_disturbance_per_s2 * static_cast<float>(c.joint.alpha1_rad);
+  // Offset-free control needs the disturbance estimate and a prediction model with a restoring term.
+  uses_disturbance_ = c.offset_free && row.from_disturbance_per_s2 != 0.0f &&
+                      c.mpc_model == model::ModelStructure::kEquilibriumPlane;
   stiffness_ = stiffness.cast<float>();
   // Keep the operator's references valid under the new limits.
   if (!within(stiffness_pressure_kPa_, c.stiffness_limits.stiffness_pressure_min_kPa,
@@ -288,6 +282,7 @@ MpcRequest JointController::make_mpc_request() {
   r.previous_desired_kPa[1] = desired_[1];
   r.theta_goal_rad = theta_goal_rad_;
   r.stiffness_pressure_kPa = stiffness_pressure_kPa_;
+  r.disturbance_rad = uses_disturbance_ ? status_.disturbance_rad : 0.0f;
   r.baseline_input_rad = baseline_input_rad_;
   return r;
 }
@@ -299,20 +294,24 @@ MpcResult JointController::solve_mpc_step(const MpcRequest& request) {
 }
 
 MpcResult JointController::solve_position_stiffness(const MpcRequest& q) {
+  // Offset-free (the disturbance model of joint_filter.hpp): the plane's offset is alpha_1 + d, so the MPC's
+  // angle state theta - alpha_1 - d and its goal move together and a constant d leaves no steady angle error;
+  // the pressure targets lie on the same plane, so P_S still sets the pressure level without pulling the angle.
+  const float offset_rad = mpc_theta_offset_rad_ + q.disturbance_rad;
   control::PressureTargets<float> targets;
   targets.p_t0_kPa = q.stiffness_pressure_kPa;
   targets.p_t1_kPa = q.stiffness_pressure_kPa;
   // The setpoint was checked when it was accepted, so this cannot refuse; the default keeps P_S if it did.
-  control::compute_pressure_targets(stiffness_, q.theta_goal_rad, q.stiffness_pressure_kPa, &targets);
+  control::compute_pressure_targets(stiffness_, q.theta_goal_rad, q.stiffness_pressure_kPa, offset_rad, &targets);
   model::StateVector<float> x0;
   x0(model::kThetaDot) = q.thetadot_rad_per_s;
-  x0(model::kTheta) = q.theta_rad - mpc_theta_offset_rad_;
+  x0(model::kTheta) = q.theta_rad - offset_rad;
   x0(model::kP0) = q.pressure_kPa[0];
   x0(model::kP1) = q.pressure_kPa[1];
   const model::InputVector<float> previous(q.previous_desired_kPa[0], q.previous_desired_kPa[1]);
   const auto& solution = mpc_.solve(
       x0, previous,
-      control::mpc::constant_reference<float, kMpcHorizon>(q.theta_goal_rad - mpc_theta_offset_rad_, targets.p_t0_kPa,
+      control::mpc::constant_reference<float, kMpcHorizon>(q.theta_goal_rad - offset_rad, targets.p_t0_kPa,
                                                            targets.p_t1_kPa));
   MpcResult r = result_for(q);
   r.status = solution.status;
@@ -415,6 +414,7 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
     status_.theta_rad = filter_.x(estimation::kJointTheta);
     status_.thetadot_rad_per_s = filter_.x(estimation::kJointThetaDot);
     status_.gyro_bias_rad_per_s = filter_.x(estimation::kJointBias);
+    status_.disturbance_rad = filter_.x(estimation::kJointDisturbance);
   }
 
   // Supervise. Missing inputs latch only once armed; disarmed, they keep arm() refused.

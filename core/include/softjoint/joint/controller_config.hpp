@@ -39,6 +39,9 @@ struct ControllerConfig {
   control::PidParams<float> pid;                    // the same gains for both bladders
   estimation::JointFilterParams<float> filter;      // the model coupling is filled in by configure()
   FilterModel filter_model = FilterModel::kEquilibriumPlane;
+  // Offset-free control: the MPC removes the filter's disturbance estimate d (joint_filter.hpp). Needs the
+  // equilibrium-plane structure for both the filter and the MPC; off, d is still estimated but not used.
+  bool offset_free = true;
   control::StiffnessLimits stiffness_limits;
   bool explicit_stiffness_slope = false;            // false: M from the model's plane (stiffness_targets.hpp)
   double stiffness_slope_kPa_per_rad = 0.0;         // M when explicit

@@ -59,6 +59,7 @@ struct MpcRequest {
   float previous_desired_kPa[2] = {0.0f, 0.0f};  // the P_D applied now (the MPC's u_{-1})
   float theta_goal_rad = 0.0f;
   float stiffness_pressure_kPa = 0.0f;
+  float disturbance_rad = 0.0f;            // the equilibrium-angle offset d the MPC removes (0: offset-free off)
   float baseline_input_rad = 0.0f;         // the baseline's last theta_e
 };
 
@@ -81,6 +82,7 @@ struct ControllerStatus {
   float theta_rad = 0.0f;
   float thetadot_rad_per_s = 0.0f;
   float gyro_bias_rad_per_s = 0.0f;
+  float disturbance_rad = 0.0f;  // the filter's equilibrium-angle offset d (joint_filter.hpp)
   float pressure_kPa[2] = {0.0f, 0.0f};
   float desired_pressure_kPa[2] = {0.0f, 0.0f};
   float theta_goal_rad = 0.0f;
@@ -150,8 +152,9 @@ class JointController {
   control::StiffnessTargetParams<float> stiffness_;
   estimation::JointFilterParams<float> filter_params_;
   estimation::ModelAccelRow<float> accel_row_;
-  float accel_offset_rad_per_s2_ = 0.0f;
-  float mpc_theta_offset_rad_ = 0.0f;  // the MPC's angle state is theta minus this  // the state-independent constant of the filter's model
+  float accel_offset_rad_per_s2_ = 0.0f;  // the state-independent constant of the filter's model (alpha_1)
+  float mpc_theta_offset_rad_ = 0.0f;  // the MPC's angle state is theta minus this (and minus d when offset-free)
+  bool uses_disturbance_ = false;      // offset-free: the MPC takes the filter's d
   estimation::JointFilterState<float> filter_;
   bool filter_initialized_ = false;
   control::PressurePid<float> pid_[2];
