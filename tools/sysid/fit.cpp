@@ -152,14 +152,30 @@ bool fit_static_stiffness(const std::vector<double>& torque, const std::vector<d
   return true;
 }
 
+namespace {
+// The plane offset c that puts the segment's last 0.3 s on the plane of its pressures.
+double final_plane_offset(const AngleSegment& s, double alpha2, double alpha3) {
+  const size_t n = std::min<size_t>(s.theta_rad.size(), static_cast<size_t>(std::lround(0.3 / s.dt_s)));
+  double sum = 0.0;
+  for (size_t k = s.theta_rad.size() - n; k < s.theta_rad.size(); ++k) {
+    sum += s.theta_rad[k] - alpha2 * s.p0[k] - alpha3 * s.p1[k];
+  }
+  return n > 0 ? sum / static_cast<double>(n) : 0.0;
+}
+}  // namespace
+
 std::vector<double> simulate_angle(const AngleSegment& s, double alpha2, double alpha3, double ks_over_i,
-                                   double kd_over_i) {
+                                   double kd_over_i, AngleModel model) {
   std::vector<double> theta(s.theta_rad.size());
+  if (theta.empty()) return theta;
+  const double offset = model == AngleModel::kEquilibriumPlane ? final_plane_offset(s, alpha2, alpha3) : 0.0;
   double th = s.theta_rad.front();
   double om = s.thetadot0_rad_per_s;
   for (size_t k = 0; k < theta.size(); ++k) {
     theta[k] = th;
-    const double drive = alpha2 * (s.pd0[k] - s.p0[k]) + alpha3 * (s.pd1[k] - s.p1[k]);
+    const double drive = model == AngleModel::kEquilibriumPlane
+                             ? offset + alpha2 * s.p0[k] + alpha3 * s.p1[k] - th
+                             : alpha2 * (s.pd0[k] - s.p0[k]) + alpha3 * (s.pd1[k] - s.p1[k]);
     // Semi-implicit Euler with the damping implicit: stable for any K_d/I at this step.
     om = (om + s.dt_s * ks_over_i * drive) / (1.0 + s.dt_s * kd_over_i);
     th += s.dt_s * om;
@@ -167,13 +183,13 @@ std::vector<double> simulate_angle(const AngleSegment& s, double alpha2, double 
   return theta;
 }
 
-AngleFit fit_angle_model(const std::vector<AngleSegment>& segments, double alpha2, double alpha3) {
+AngleFit fit_angle_model(const std::vector<AngleSegment>& segments, double alpha2, double alpha3, AngleModel structure) {
   auto cost = [&](const std::vector<double>& x) {
     const double ks = std::exp(x[0]), kd = std::exp(x[1]);
     double sum = 0.0;
     size_t count = 0;
     for (const AngleSegment& s : segments) {
-      const std::vector<double> model = simulate_angle(s, alpha2, alpha3, ks, kd);
+      const std::vector<double> model = simulate_angle(s, alpha2, alpha3, ks, kd, structure);
       for (size_t k = 0; k < model.size(); ++k) sum += (model[k] - s.theta_rad[k]) * (model[k] - s.theta_rad[k]);
       count += model.size();
     }

@@ -71,12 +71,23 @@ struct AngleFit {
   double rms_rad;
 };
 
-// Output-error fit of Eq. 7, thetaddot = (K_s/I)(alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) - (K_d/I) thetadot,
-// driven by the recorded pressures, from each segment's initial angle and rate.
-AngleFit fit_angle_model(const std::vector<AngleSegment>& segments, double alpha2, double alpha3);
+// The two torque structures of core/model (ModelStructure), fitted separately: their K_s/I and K_d/I differ,
+// because Eq. 7 drives the joint by P_D - P (so the pressure loop's lag is folded into the joint's dynamics)
+// while the equilibrium plane pulls it towards the plane of the current pressures.
+enum class AngleModel {
+  kPaperEq7,          // thetaddot = (K_s/I)(alpha_2 (P_D0 - P_0) + alpha_3 (P_D1 - P_1)) - (K_d/I) thetadot
+  kEquilibriumPlane,  // thetaddot = (K_s/I)(c + alpha_2 P_0 + alpha_3 P_1 - theta) - (K_d/I) thetadot
+};
 
-// Simulates Eq. 7 driven by recorded pressures (semi-implicit Euler at dt).
+// Output-error fit of one structure, driven by the recorded pressures, from each segment's initial angle and
+// rate. For the equilibrium plane each segment gets its own offset c, the one that makes the plane meet the
+// segment's final angle (what the controller's disturbance estimate d does online), so that the plane's
+// error at that operating point does not bias the dynamics.
+AngleFit fit_angle_model(const std::vector<AngleSegment>& segments, double alpha2, double alpha3,
+                         AngleModel model = AngleModel::kPaperEq7);
+
+// Simulates a structure driven by recorded pressures (semi-implicit Euler at dt).
 std::vector<double> simulate_angle(const AngleSegment& seg, double alpha2, double alpha3, double ks_over_i,
-                                   double kd_over_i);
+                                   double kd_over_i, AngleModel model = AngleModel::kPaperEq7);
 
 }  // namespace softjoint::sysid

@@ -162,7 +162,9 @@ bool run_sysid(const SysidConfig& c, SysidResult* r) {
   // does not model and which makes the measured-pressure fit inconsistent between steps. This is also
   // exactly how the MPC will use the model (pressures as predicted states).
   for (AngleSegment& seg : steps) replace_with_model_pressures(&seg, r->pressure_pole_per_s, r->pressure_gain_per_s);
-  r->angle = fit_angle_model(steps, r->alpha2_rad_per_kPa, r->alpha3_rad_per_kPa);
+  r->angle = fit_angle_model(steps, r->alpha2_rad_per_kPa, r->alpha3_rad_per_kPa, AngleModel::kPaperEq7);
+  r->angle_plane =
+      fit_angle_model(steps, r->alpha2_rad_per_kPa, r->alpha3_rad_per_kPa, AngleModel::kEquilibriumPlane);
   r->angle_steps = steps;
   r->angle_steps.push_back(held_out);
 
@@ -190,14 +192,17 @@ bool run_sysid(const SysidConfig& c, SysidResult* r) {
   }
   r->stiffness_Nm_per_rad = 0.5 * (k_up + k_down);
   r->stiffness_rms_rad = std::sqrt(0.5 * (rms_up * rms_up + rms_down * rms_down));
-  r->inertia_kg_m2 = r->stiffness_Nm_per_rad / r->angle.ks_over_i;
-  r->damping_Nm_s_per_rad = r->inertia_kg_m2 * r->angle.kd_over_i;
+  // I and K_d of the structure the controller predicts with (ControllerConfig::mpc_model, the equilibrium plane):
+  // Eq. 7's pair describes a different equation and is about 2x slower in natural frequency on this plant.
+  r->inertia_kg_m2 = r->stiffness_Nm_per_rad / r->angle_plane.ks_over_i;
+  r->damping_Nm_s_per_rad = r->inertia_kg_m2 * r->angle_plane.kd_over_i;
 
   // 5. Held-out step, predicted by the identified 4-state model from the desired pressures alone.
   AngleSegment predicted = held_out;
   replace_with_model_pressures(&predicted, r->pressure_pole_per_s, r->pressure_gain_per_s);
-  const std::vector<double> model =
-      simulate_angle(predicted, r->alpha2_rad_per_kPa, r->alpha3_rad_per_kPa, r->angle.ks_over_i, r->angle.kd_over_i);
+  const std::vector<double> model = simulate_angle(predicted, r->alpha2_rad_per_kPa, r->alpha3_rad_per_kPa,
+                                                   r->angle_plane.ks_over_i, r->angle_plane.kd_over_i,
+                                                   AngleModel::kEquilibriumPlane);
   double sum = 0.0;
   for (size_t k = 0; k < model.size(); ++k) sum += (model[k] - held_out.theta_rad[k]) * (model[k] - held_out.theta_rad[k]);
   r->held_out.rms_error_rad = std::sqrt(sum / static_cast<double>(model.size()));
@@ -226,11 +231,13 @@ std::string format_report(const SysidConfig& c, const SysidResult& r) {
       r.alpha1_rad * kRad_deg, r.alpha2_rad_per_kPa, r.alpha3_rad_per_kPa);
   add("# static stiffness at the operating point: K_s = %.3f N m/rad (line fit RMS %.3f deg)", r.stiffness_Nm_per_rad,
       r.stiffness_rms_rad * kRad_deg);
-  add("# angle steps (Eq. 7): K_s/I = %.2f 1/s^2, K_d/I = %.3f 1/s, residual RMS %.3f deg", r.angle.ks_over_i,
-      r.angle.kd_over_i, r.angle.rms_rad * kRad_deg);
+  add("# angle steps, equilibrium plane (the controller's structure): K_s/I = %.2f 1/s^2, K_d/I = %.3f 1/s, "
+      "residual RMS %.3f deg", r.angle_plane.ks_over_i, r.angle_plane.kd_over_i, r.angle_plane.rms_rad * kRad_deg);
   add("#   -> I = %.5f kg m^2, K_d = %.4f N m s/rad", r.inertia_kg_m2, r.damping_Nm_s_per_rad);
-  add("# held-out step (%.2f deg): 4-state model from P_D alone, RMS error %.3f deg (%.1f %% of the step), "
-      "final error %.3f deg",
+  add("# angle steps, Eq. 7 (the paper's structure, for comparison): K_s/I = %.2f 1/s^2, K_d/I = %.3f 1/s, "
+      "residual RMS %.3f deg", r.angle.ks_over_i, r.angle.kd_over_i, r.angle.rms_rad * kRad_deg);
+  add("# held-out step (%.2f deg): equilibrium-plane model from P_D alone (its own final-angle offset), RMS error "
+      "%.3f deg (%.1f %% of the step), final error %.3f deg",
       r.held_out.step_rad * kRad_deg, r.held_out.rms_error_rad * kRad_deg,
       100.0 * r.held_out.rms_error_rad / std::fabs(r.held_out.step_rad), r.held_out.final_error_rad * kRad_deg);
   add("# gyro bias calibrated at rest: %.5f rad/s", r.gyro_bias_rad_per_s);

@@ -62,7 +62,8 @@ struct SysidResult {
   PressureFit fill_only{}, vent_only{};       // the asymmetry the paper's single (a, b) ignores
   PlaneFit plane{};
   double stiffness_rms_rad = 0.0;
-  AngleFit angle{};
+  AngleFit angle{};        // Eq. 7 (the paper's structure), reported for comparison
+  AngleFit angle_plane{};  // the equilibrium plane, the structure the controller predicts with: gives I, K_d
   HeldOutCheck held_out{};
   double gyro_bias_rad_per_s = 0.0;           // calibrated at rest
   std::vector<SurfacePoint> surface;          // the measured steady-state surface
