@@ -1,6 +1,7 @@
 #include "analysis.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 namespace softjoint::experiments {
@@ -79,6 +80,73 @@ Deviation deviation_after(const closed_loop::RunLog& log, double t_event_s, doub
     d.recovery_s = last_outside - t_event_s;
   }
   return d;
+}
+
+EstimateError estimate_error(const closed_loop::RunLog& log, double t_from_s, double t_to_s) {
+  EstimateError e;
+  double sum2 = 0.0;
+  for (const auto& r : log.rows) {
+    if (r.t_s < t_from_s || r.t_s > t_to_s) continue;
+    const double d = r.theta_estimate_rad - r.theta_rad;
+    e.max_rad = std::fmax(e.max_rad, std::fabs(d));
+    sum2 += d * d;
+    ++e.samples;
+  }
+  if (e.samples > 0) e.rms_rad = std::sqrt(sum2 / static_cast<double>(e.samples));
+  return e;
+}
+
+std::optional<double> valve_saturated_pct(const closed_loop::RunLog& log, double t_from_s, double t_to_s) {
+  std::size_t n = 0, saturated = 0;
+  for (const auto& r : log.rows) {
+    if (r.t_s < t_from_s || r.t_s > t_to_s) continue;
+    ++n;
+    if (std::fabs(r.valve_command[0]) >= 0.999 || std::fabs(r.valve_command[1]) >= 0.999) ++saturated;
+  }
+  if (n == 0) return std::nullopt;
+  return 100.0 * static_cast<double>(saturated) / static_cast<double>(n);
+}
+
+namespace {
+// One pass of a 2nd-order Butterworth high-pass (bilinear transform, prewarped) over y, in place.
+void highpass_pass(std::vector<double>& y, double cutoff_Hz, double dt_s) {
+  const double k = std::tan(3.14159265358979323846 * cutoff_Hz * dt_s);
+  const double q = std::sqrt(2.0);
+  const double norm = 1.0 / (1.0 + q * k + k * k);
+  const double b0 = norm, b1 = -2.0 * norm, b2 = norm;
+  const double a1 = 2.0 * (k * k - 1.0) * norm, a2 = (1.0 - q * k + k * k) * norm;
+  double x1 = y.empty() ? 0.0 : y.front(), x2 = x1, y1 = 0.0, y2 = 0.0;
+  for (double& v : y) {
+    const double x0 = v;
+    const double out = b0 * x0 + b1 * x1 + b2 * x2 - a1 * y1 - a2 * y2;
+    x2 = x1, x1 = x0, y2 = y1, y1 = out;
+    v = out;
+  }
+}
+}  // namespace
+
+std::optional<double> oscillation_pp_rad(const closed_loop::RunLog& log, double t_from_s, double t_to_s,
+                                         double cutoff_Hz) {
+  std::vector<double> theta;
+  double first_t = 0.0, last_t = 0.0;
+  for (const auto& r : log.rows) {
+    if (r.t_s < t_from_s || r.t_s > t_to_s) continue;
+    if (theta.empty()) first_t = r.t_s;
+    last_t = r.t_s;
+    theta.push_back(r.theta_rad);
+  }
+  if (theta.size() < 3 || last_t - first_t < 0.5) return std::nullopt;
+  const double dt = (last_t - first_t) / static_cast<double>(theta.size() - 1);
+  highpass_pass(theta, cutoff_Hz, dt);
+  std::reverse(theta.begin(), theta.end());
+  highpass_pass(theta, cutoff_Hz, dt);
+  const std::size_t skip = static_cast<std::size_t>(0.2 / dt);
+  double lo = 1e300, hi = -1e300;
+  for (std::size_t i = skip; i + skip < theta.size(); ++i) {
+    lo = std::fmin(lo, theta[i]);
+    hi = std::fmax(hi, theta[i]);
+  }
+  return hi - lo;
 }
 
 }  // namespace softjoint::experiments

@@ -43,4 +43,23 @@ struct Deviation {
 Deviation deviation_after(const closed_loop::RunLog& log, double t_event_s, double t_to_s, double reference_rad,
                           double band_rad);
 
+// The controller's angle estimate against the plant's true angle over [t_from_s, t_to_s] (radians).
+struct EstimateError {
+  double max_rad = 0.0;
+  double rms_rad = 0.0;
+  std::size_t samples = 0;
+};
+EstimateError estimate_error(const closed_loop::RunLog& log, double t_from_s, double t_to_s);
+
+// Share of the samples in [t_from_s, t_to_s] in which either valve command is at its rail (|u| >= 0.999), in
+// percent: a valve fully open one way or the other. nullopt if no sample.
+std::optional<double> valve_saturated_pct(const closed_loop::RunLog& log, double t_from_s, double t_to_s);
+
+// Peak to peak of the angle's content above cutoff_Hz over [t_from_s, t_to_s] (a 2nd-order Butterworth
+// high-pass run forwards and backwards, so without phase shift; the first and last 0.2 s of the filtered
+// window are left out as the filter's transient). Chatter shows here; a slow creep does not.
+// nullopt if the window holds less than 0.5 s of samples.
+std::optional<double> oscillation_pp_rad(const closed_loop::RunLog& log, double t_from_s, double t_to_s,
+                                         double cutoff_Hz = 5.0);
+
 }  // namespace softjoint::experiments

@@ -39,6 +39,76 @@ bool mode_refused(const RunLog& log) {
   return false;
 }
 
+// The estimate is judged from 0.5 s on: the filter starts from the first accelerometer sample, taken while
+// the joint still accelerates away from its initial state (about 12 deg of apparent tilt on the nominal plant),
+// and needs a few hundred samples to average that out.
+constexpr double kEstimateFrom_s = 0.5;
+
+// The figures every experiment reports about its run(s): the estimate against the true angle and the share of
+// time a valve is at its rail. Several runs: the largest of each over the runs.
+struct RunQuality {
+  double estimate_error_max_rad = 0.0;
+  double estimate_error_rms_rad = 0.0;
+  double valve_saturated_pct = 0.0;
+  void add(const RunLog& log, double from_s) {
+    const EstimateError e = estimate_error(log, std::fmax(from_s, kEstimateFrom_s), 1e9);
+    estimate_error_max_rad = std::fmax(estimate_error_max_rad, e.max_rad);
+    estimate_error_rms_rad = std::fmax(estimate_error_rms_rad, e.rms_rad);
+    valve_saturated_pct = std::fmax(valve_saturated_pct, valve_saturated_pct_of(log, from_s));
+  }
+  static double valve_saturated_pct_of(const RunLog& log, double from_s) {
+    return experiments::valve_saturated_pct(log, from_s, 1e9).value_or(0.0);
+  }
+  void write(JsonObject* o) const {
+    o->number("estimate_error_max_deg", estimate_error_max_rad * kRadToDeg)
+        .number("estimate_error_rms_deg", estimate_error_rms_rad * kRadToDeg)
+        .number("estimate_error_from_s", kEstimateFrom_s)
+        .number("valve_saturated_pct", valve_saturated_pct);
+  }
+};
+
+// Peak to peak above 5 Hz in the last 5 s of every hold (every constant-goal segment of the run from from_s on):
+// the chatter figure of issue 10. Returns the per-hold values; holds shorter than 5 s use what they have.
+std::vector<double> hold_oscillations_rad(const RunLog& log, double from_s) {
+  std::vector<double> out;
+  std::size_t begin = 0;
+  while (begin < log.rows.size() && log.rows[begin].t_s < from_s) ++begin;
+  while (begin < log.rows.size()) {
+    std::size_t end = begin + 1;
+    while (end < log.rows.size() &&
+           std::fabs(log.rows[end].theta_goal_rad - log.rows[begin].theta_goal_rad) <= 1e-9) {
+      ++end;
+    }
+    const double t_end = log.rows[end - 1].t_s;
+    const auto pp = oscillation_pp_rad(log, std::fmax(log.rows[begin].t_s, t_end - 5.0), t_end);
+    if (pp) out.push_back(*pp);
+    begin = end;
+  }
+  return out;
+}
+
+double max_of(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::fmax(m, x);
+  return m;
+}
+
+// The part of a run made of complete steps: from the first goal change after t_after_s up to (not including)
+// the last goal change, so that neither a phantom step before the first change nor an empty step on the last
+// sample is analysed.
+Series complete_steps(const RunLog& log, double t_after_s) {
+  double first = -1.0, last = -1.0;
+  for (std::size_t i = 1; i < log.rows.size(); ++i) {
+    if (log.rows[i].t_s <= t_after_s) continue;
+    if (std::fabs(log.rows[i].theta_goal_rad - log.rows[i - 1].theta_goal_rad) > 1e-9) {
+      if (first < 0.0) first = log.rows[i].t_s;
+      last = log.rows[i].t_s;
+    }
+  }
+  if (first < 0.0 || !(last > first)) return Series{};
+  return series(log, first, last - 1e-7);
+}
+
 struct Table1Row {
   std::string name;
   bool available = false;
@@ -117,7 +187,17 @@ bool run_table1(const RunContext& ctx, JsonObject* summary, std::string* error) 
     o.integer("steps", static_cast<long long>(row.summary.steps));
     o.integer("rise_not_reached", static_cast<long long>(row.summary.rise_time_s.not_reached));
     o.integer("settling_not_reached", static_cast<long long>(row.summary.settling_time_s.not_reached));
+    o.integer("rise_reached", static_cast<long long>(row.summary.rise_time_s.count));
+    o.integer("settling_reached", static_cast<long long>(row.summary.settling_time_s.count));
+    o.text("mean_definition", "over all steps; a step whose metric was never reached counts as its whole window");
     o.integer("faults", faults_seen(log));
+    RunQuality quality;
+    quality.add(log, t0);
+    quality.write(&o);
+    const std::vector<double> osc = hold_oscillations_rad(log, t0);
+    std::vector<double> osc_deg;
+    for (double x : osc) osc_deg.push_back(x * kRadToDeg);
+    o.number("hold_oscillation_deg_pp", max_of(osc) * kRadToDeg).numbers("hold_oscillation_deg_pp_per_hold", osc_deg);
     std::vector<double> rise, settle, over;
     for (const auto& st : a.steps) {
       rise.push_back(st.rise_time_s ? *st.rise_time_s : kNaN);
@@ -172,6 +252,11 @@ bool run_fig6(const RunContext& ctx, JsonObject* summary, std::string* error) {
   summary->number("stiffness_pressure_min_kPa", ps_min).number("stiffness_pressure_max_kPa", ps_max);
   summary->number("pressure_sum_min_kPa", p_sum_min).number("pressure_sum_max_kPa", p_sum_max);
   summary->integer("faults", faults_seen(log));
+  RunQuality quality;
+  quality.add(log, from_s);
+  quality.write(summary);
+  const double t_end = log.rows.empty() ? 0.0 : log.rows.back().t_s;
+  summary->number("hold_oscillation_deg_pp", oscillation_pp_rad(log, t_end - 5.0, t_end).value_or(kNaN) * kRadToDeg);
   summary->boolean("target_met", m.value_rad * kRadToDeg < 1.0);
   std::printf("fig6: max |error| %.3f deg (RMS %.3f deg) after %.0f s while P_S swings %.1f..%.1f kPa\n",
               m.value_rad * kRadToDeg, rms.value_rad * kRadToDeg, from_s, ps_min, ps_max);
@@ -188,9 +273,9 @@ bool run_square(const RunContext& ctx, const char* name, JsonObject* summary, st
   RunLog log;
   if (!run_scenario(ctx, ctx.controller, sc, &log, error)) return false;
   if (!write_csv(ctx, log, std::string(name) + ".csv", error)) return false;
-  // The first segment starts from rest at 0 deg (a 30 deg step, not 60): it is left out.
-  const double first_change_s = 0.1 + 0.5 / (std::string(name) == "fig7" ? 0.2 : 0.13);
-  const Series s = series(log, first_change_s, 1e9);
+  // The first segment starts from rest at 0 deg (a 30 deg step, not 60): it is left out, and so is the step the
+  // run ends on; the analysis runs from the first goal change to the last.
+  const Series s = complete_steps(log, 0.2);
   const ReachResult r = error_after_reach(s, kReachBand_rad);
   std::vector<double> per_deg;
   for (double e : r.per_segment_max_error_rad) per_deg.push_back(e * kRadToDeg);
@@ -204,7 +289,12 @@ bool run_square(const RunContext& ctx, const char* name, JsonObject* summary, st
   const metrics::RunSummary m = metrics::summarize(a.steps);
   summary->number("rise_s", m.rise_time_s.mean).number("settling_s", m.settling_time_s.mean);
   summary->number("overshoot_pct", m.overshoot_pct.mean);
+  summary->integer("rise_reached", static_cast<long long>(m.rise_time_s.count));
+  summary->integer("settling_reached", static_cast<long long>(m.settling_time_s.count));
   summary->integer("faults", faults_seen(log));
+  RunQuality quality;
+  quality.add(log, 0.2);
+  quality.write(summary);
   summary->boolean("target_met", r.not_reached == 0 && r.max_error_rad * kRadToDeg < 2.0);
   std::printf("%s: max |error| after reaching each step %.3f deg over %zu steps (%zu not reached)\n", name,
               r.max_error_rad * kRadToDeg, r.segments, r.not_reached);
@@ -328,6 +418,17 @@ bool run_disturbance(const RunContext& ctx, JsonObject* summary, std::string* er
   summary->number("angle_before_step_deg", before_step * kRadToDeg);
   summary->number("angle_before_impulse_deg", before_impulse * kRadToDeg);
   summary->integer("faults", faults_seen(log));
+  RunQuality quality;
+  quality.add(log, 0.5);
+  quality.write(summary);
+  // The estimate after the impulse: the last time it is more than 0.5 deg from the true angle, from the impulse.
+  double last_off_s = impulse_at_s;
+  for (const auto& r : log.rows) {
+    if (r.t_s >= impulse_at_s && std::fabs(r.theta_estimate_rad - r.theta_rad) > 0.5 * kDeg_rad) last_off_s = r.t_s;
+  }
+  summary->number("impulse_estimate_recovery_s", last_off_s - impulse_at_s);
+  summary->text("impulse_estimate_recovery_definition",
+                "time from the impulse to the last sample whose estimate is more than 0.5 deg from the true angle");
   std::printf("disturbance: %.1f N m step -> peak %.2f deg, offset %.2f deg; %.2f N m s impulse -> peak %.2f deg, "
               "recovery %.3f s\n",
               step_Nm, st.peak_rad * kRadToDeg, offset ? *offset * kRadToDeg : kNaN, impulse_Nm * impulse_s,
@@ -340,6 +441,7 @@ bool run_tracking(const RunContext& ctx, JsonObject* summary, std::string* error
   const double amplitude = 20.0 * kDeg_rad, ps = 10.0 * kPsi_kPa, settle_s = 3.0;
   const std::vector<double> freqs = {0.1, 0.2, 0.5, 1.0};
   std::vector<double> rms_deg, lag_deg, gain;
+  RunQuality quality;
   for (double f : freqs) {
     // Whole periods after one period of transient: at least 2 measured periods.
     const double periods = f < 0.15 ? 2.0 : (f < 0.4 ? 3.0 : 5.0);
@@ -354,6 +456,7 @@ bool run_tracking(const RunContext& ctx, JsonObject* summary, std::string* error
       return false;
     }
     if (!write_csv(ctx, log, std::string(name) + ".csv", error)) return false;
+    quality.add(log, t_from);
     const Series s = series(log, t_from, duration);
     const metrics::ErrorResult rms = metrics::rms_error(s.t_s, s.goal_rad, s.theta_rad);
     SineFit fg, ft;
@@ -369,6 +472,7 @@ bool run_tracking(const RunContext& ctx, JsonObject* summary, std::string* error
   }
   summary->numbers("frequency_Hz", freqs).numbers("rms_error_deg", rms_deg).numbers("phase_lag_deg", lag_deg);
   summary->numbers("amplitude_ratio", gain).number("amplitude_deg", 20.0);
+  quality.write(summary);
   return true;
 }
 
@@ -383,6 +487,7 @@ bool run_montecarlo(const RunContext& ctx, JsonObject* summary, std::string* err
   sim::Rng rng(ctx.seed * 0x9E3779B97F4A7C15ull + 12345u);
   auto uniform = [&rng](double lo, double hi) { return lo + (hi - lo) * rng.uniform(); };
   int passed = 0;
+  RunQuality quality;
   std::vector<double> errors, latencies;
   JsonObject runs_json;
   std::FILE* table = std::fopen((ctx.out_dir + "/montecarlo_runs.csv").c_str(), "w");
@@ -428,8 +533,9 @@ bool run_montecarlo(const RunContext& ctx, JsonObject* summary, std::string* err
       std::snprintf(file, sizeof file, "montecarlo_run%02d.csv", run);
       if (!write_csv(ctx, log, file, error)) return false;
     }
-    const Series s = series(log, 0.1 + 2.5, 1e9);
+    const Series s = complete_steps(log, 0.2);
     const ReachResult r = error_after_reach(s, kReachBand_rad);
+    quality.add(log, 0.2);
     const int faults = faults_seen(log);
     const bool pass = r.not_reached == 0 && r.max_error_rad * kRadToDeg < 2.0 && faults == 0;
     passed += pass ? 1 : 0;
@@ -446,6 +552,7 @@ bool run_montecarlo(const RunContext& ctx, JsonObject* summary, std::string* err
   summary->integer("runs", runs).integer("passed", passed).number("pass_rate", static_cast<double>(passed) / runs);
   summary->integer("seed", static_cast<long long>(ctx.seed));
   summary->numbers("max_error_after_settle_deg", errors).numbers("latency_ms", latencies);
+  quality.write(summary);
   summary->text("criteria", "every +-30 deg step (0.2 Hz, P_S 0.13 Hz sine) reached within 1 deg, error after "
                             "reaching < 2 deg, no latched fault");
   summary->text("perturbations", "I, K_d, C, V_0, T_h0 and c_h x U[0.7, 1.3]; sensor bias spreads x U[1, 2]; "

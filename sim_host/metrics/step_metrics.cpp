@@ -89,7 +89,7 @@ StepMetrics step_in_window(const std::vector<double>& t, const std::vector<doubl
 
 Statistic statistic(const std::vector<double>& values, std::size_t not_reached) {
   Statistic s;
-  s.count = values.size();
+  s.count = values.size() - not_reached;
   s.not_reached = not_reached;
   s.mean = mean(values);
   s.stddev = sample_stddev(values);
@@ -191,16 +191,12 @@ RunSummary summarize(const std::vector<StepMetrics>& steps) {
   for (const StepMetrics& m : steps) {
     if (m.status != MetricsStatus::kOk) continue;
     ++s.steps;
-    if (m.rise_time_s) {
-      rise.push_back(*m.rise_time_s);
-    } else {
-      ++no_rise;
-    }
-    if (m.settling_time_s) {
-      settling.push_back(*m.settling_time_s);
-    } else {
-      ++no_settling;
-    }
+    // A metric never reached counts as the step's whole window: leaving it out would make a controller that
+    // never settles look better than one that settles late.
+    rise.push_back(m.rise_time_s ? *m.rise_time_s : m.window_s);
+    if (!m.rise_time_s) ++no_rise;
+    settling.push_back(m.settling_time_s ? *m.settling_time_s : m.window_s);
+    if (!m.settling_time_s) ++no_settling;
     overshoot.push_back(m.overshoot_pct);
   }
   s.rise_time_s = statistic(rise, no_rise);

@@ -77,11 +77,13 @@ RunAnalysis analyze_run(const std::vector<double>& time_s, const std::vector<dou
 std::optional<double> mean(const std::vector<double>& values);
 std::optional<double> sample_stddev(const std::vector<double>& values);
 
+// Over every step: a step whose metric was never reached enters the mean with its whole window (window_s), and
+// is counted in not_reached, so that "count of count + not_reached reached" always stands beside the mean.
 struct Statistic {
-  std::size_t count = 0;         // values that went in (metrics that were reached)
-  std::size_t not_reached = 0;   // steps whose metric was not reached (left out of the mean)
-  std::optional<double> mean;    // nullopt if count == 0
-  std::optional<double> stddev;  // sample standard deviation; nullopt if count < 2
+  std::size_t count = 0;         // steps whose metric was reached
+  std::size_t not_reached = 0;   // steps whose metric was not reached (their window went into the mean)
+  std::optional<double> mean;    // nullopt if there is no step
+  std::optional<double> stddev;  // sample standard deviation; nullopt if fewer than 2 steps
 };
 
 struct RunSummary {

@@ -213,8 +213,9 @@ TEST(StepMetrics, MeanAndSampleStandardDeviation) {
   EXPECT_NEAR(*sample_stddev({1e9 + 1.0, 1e9 + 2.0, 1e9 + 3.0}), 1.0, 1e-9);
 }
 
-TEST(StepMetrics, SummaryLeavesOutZeroStepsAndCountsMissingMetrics) {
+TEST(StepMetrics, SummaryLeavesOutZeroStepsAndCountsMissingMetricsAsTheirWindow) {
   StepMetrics a, b, c, zero;
+  a.window_s = b.window_s = c.window_s = 10.0;
   a.rise_time_s = 0.5;
   a.settling_time_s = 1.2;
   a.overshoot_pct = 2.0;
@@ -228,14 +229,20 @@ TEST(StepMetrics, SummaryLeavesOutZeroStepsAndCountsMissingMetrics) {
   EXPECT_EQ(s.steps, 3u);
   EXPECT_EQ(s.rise_time_s.count, 2u);
   EXPECT_EQ(s.rise_time_s.not_reached, 1u);
-  EXPECT_DOUBLE_EQ(*s.rise_time_s.mean, 0.6);
-  EXPECT_NEAR(*s.rise_time_s.stddev, std::sqrt(0.02), 1e-15);
-  EXPECT_DOUBLE_EQ(*s.settling_time_s.mean, 1.4);
+  // The step that never rose counts as its 10 s window: (0.5 + 0.7 + 10) / 3.
+  EXPECT_DOUBLE_EQ(*s.rise_time_s.mean, (0.5 + 0.7 + 10.0) / 3.0);
+  EXPECT_DOUBLE_EQ(*s.settling_time_s.mean, (1.2 + 1.6 + 10.0) / 3.0);
+  EXPECT_EQ(s.settling_time_s.not_reached, 1u);
   EXPECT_EQ(s.overshoot_pct.count, 3u);
+  EXPECT_EQ(s.overshoot_pct.not_reached, 0u);
   EXPECT_DOUBLE_EQ(*s.overshoot_pct.mean, 2.0);
-  const RunSummary none = summarize({c});
+  // One step that never rose: the mean is its window, never a missing value read as zero.
+  const RunSummary one = summarize({c});
+  EXPECT_DOUBLE_EQ(*one.rise_time_s.mean, 10.0);
+  EXPECT_EQ(one.rise_time_s.count, 0u);
+  EXPECT_FALSE(one.rise_time_s.stddev.has_value());
+  const RunSummary none = summarize({zero});
   EXPECT_FALSE(none.rise_time_s.mean.has_value());
-  EXPECT_FALSE(none.rise_time_s.stddev.has_value());
 }
 
 TEST(StepMetrics, MaxAbsAndRmsErrorOverAWindow) {
