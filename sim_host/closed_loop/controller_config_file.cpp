@@ -103,6 +103,9 @@ const std::vector<Field>& fields() {
       SJ_F("filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s", filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
            "rad/s^2/sqrt(s)"),
       SJ_F("filter.unmodelled_accel_time_constant_s", filter.unmodelled_accel_time_constant_s, "s"),
+      SJ_F("filter.initial_accel_bias_sigma_m_per_s2", filter.initial_accel_bias_sigma_m_per_s2, "m/s^2"),
+      SJ_F("filter.accel_bias_walk_m_per_s2_per_sqrt_s", filter.accel_bias_walk_m_per_s2_per_sqrt_s,
+           "m/s^2/sqrt(s)"),
       // Stiffness targets (stiffness_targets.hpp).
       SJ_D("stiffness.stiffness_pressure_min_kPa", stiffness_limits.stiffness_pressure_min_kPa, "kPa", false),
       SJ_D("stiffness.stiffness_pressure_max_kPa", stiffness_limits.stiffness_pressure_max_kPa, "kPa", false),

@@ -8,9 +8,9 @@ namespace softjoint::estimation {
 namespace {
 
 template <typename Scalar>
-using Mat5 = Eigen::Matrix<Scalar, kJointStates, kJointStates>;
+using Mat7 = Eigen::Matrix<Scalar, kJointStates, kJointStates>;
 template <typename Scalar>
-using G5 = detail::Gaussian<Scalar, kJointStates>;
+using G7 = detail::Gaussian<Scalar, kJointStates>;
 
 // With a_d = 0 the disturbance does not enter the model: it is neither propagated nor estimated.
 template <typename Scalar>
@@ -19,8 +19,8 @@ bool has_disturbance(const JointFilterParams<Scalar>& p) {
 }
 
 template <typename Scalar>
-Mat5<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
-  Mat5<Scalar> P = Mat5<Scalar>::Zero();
+Mat7<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
+  Mat7<Scalar> P = Mat7<Scalar>::Zero();
   P(kJointTheta, kJointTheta) = p.initial_theta_sigma_rad * p.initial_theta_sigma_rad;
   P(kJointThetaDot, kJointThetaDot) = p.initial_thetadot_sigma_rad_per_s * p.initial_thetadot_sigma_rad_per_s;
   P(kJointBias, kJointBias) = p.initial_bias_sigma_rad_per_s * p.initial_bias_sigma_rad_per_s;
@@ -31,12 +31,15 @@ Mat5<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
   P(kJointUnmodelledAccel, kJointUnmodelledAccel) = p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s *
                                                     p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s *
                                                     p.unmodelled_accel_time_constant_s * Scalar(0.5);
+  const Scalar sb = p.initial_accel_bias_sigma_m_per_s2;
+  P(kJointAccelBiasX, kJointAccelBiasX) = sb * sb;
+  P(kJointAccelBiasY, kJointAccelBiasY) = sb * sb;
   return P;
 }
 
 // The model's thetaddot at the state x (without the process noise), disturbance included.
 template <typename Scalar>
-Scalar model_accel(const JointFilterParams<Scalar>& p, const G5<Scalar>& g, Scalar drive) {
+Scalar model_accel(const JointFilterParams<Scalar>& p, const G7<Scalar>& g, Scalar drive) {
   return p.accel_from_theta_per_s2 * g.x[kJointTheta] + p.accel_from_thetadot_per_s * g.x[kJointThetaDot] +
          p.accel_from_disturbance_per_s2 * g.x[kJointDisturbance] + g.x[kJointUnmodelledAccel] + drive;
 }
@@ -49,19 +52,24 @@ Scalar model_accel(const JointFilterParams<Scalar>& p, const G5<Scalar>& g, Scal
 // the drive: their columns of F are a_d G and G; a_u decays by 1 - dt / tau_u. Their random walks add q dt to
 // their own variances; the leakage of a walk into theta and thetadot within one step is of order dt^2 smaller.
 template <typename Scalar>
-void predict_in_place(G5<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
+void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
   const Scalar a0 = p.accel_from_theta_per_s2;
   const Scalar a1 = p.accel_from_thetadot_per_s;
   const Scalar ad = p.accel_from_disturbance_per_s2;
   const Scalar h2 = Scalar(0.5) * dt * dt;
   const Scalar G[2] = {h2, dt + a1 * h2};
   const Scalar decay = Scalar(1) - dt / p.unmodelled_accel_time_constant_s;
-  const Scalar F[5][5] = {
-      {Scalar(1) + a0 * h2, dt + a1 * h2, Scalar(0), ad * G[0], G[0]},
-      {a0 * dt + a0 * a1 * h2, Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2, Scalar(0), ad * G[1], G[1]},
-      {Scalar(0), Scalar(0), Scalar(1), Scalar(0), Scalar(0)},
-      {Scalar(0), Scalar(0), Scalar(0), Scalar(1), Scalar(0)},
-      {Scalar(0), Scalar(0), Scalar(0), Scalar(0), decay}};
+  Scalar F[kJointStates][kJointStates] = {};
+  for (int i = 0; i < kJointStates; ++i) F[i][i] = Scalar(1);
+  F[kJointTheta][kJointTheta] = Scalar(1) + a0 * h2;
+  F[kJointTheta][kJointThetaDot] = dt + a1 * h2;
+  F[kJointTheta][kJointDisturbance] = ad * G[0];
+  F[kJointTheta][kJointUnmodelledAccel] = G[0];
+  F[kJointThetaDot][kJointTheta] = a0 * dt + a0 * a1 * h2;
+  F[kJointThetaDot][kJointThetaDot] = Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2;
+  F[kJointThetaDot][kJointDisturbance] = ad * G[1];
+  F[kJointThetaDot][kJointUnmodelledAccel] = G[1];
+  F[kJointUnmodelledAccel][kJointUnmodelledAccel] = decay;
   const Scalar theta = g.x[kJointTheta];
   const Scalar rate = g.x[kJointThetaDot];
   const Scalar forcing = drive + ad * g.x[kJointDisturbance] + g.x[kJointUnmodelledAccel];
@@ -75,11 +83,15 @@ void predict_in_place(G5<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar 
   const Scalar qd = has_disturbance(p) ? p.disturbance_walk_rad_per_sqrt_s * p.disturbance_walk_rad_per_sqrt_s
                                        : Scalar(0);
   const Scalar qu = p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s * p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s;
-  const Scalar Q[5][5] = {{qa * dt * dt * dt / Scalar(3), qa * h2, Scalar(0), Scalar(0), Scalar(0)},
-                          {qa * h2, qa * dt, Scalar(0), Scalar(0), Scalar(0)},
-                          {Scalar(0), Scalar(0), qb * dt, Scalar(0), Scalar(0)},
-                          {Scalar(0), Scalar(0), Scalar(0), qd * dt, Scalar(0)},
-                          {Scalar(0), Scalar(0), Scalar(0), Scalar(0), qu * dt}};
+  const Scalar qf = p.accel_bias_walk_m_per_s2_per_sqrt_s * p.accel_bias_walk_m_per_s2_per_sqrt_s;
+  Scalar Q[kJointStates][kJointStates] = {};
+  Q[kJointTheta][kJointTheta] = qa * dt * dt * dt / Scalar(3);
+  Q[kJointTheta][kJointThetaDot] = Q[kJointThetaDot][kJointTheta] = qa * h2;
+  Q[kJointThetaDot][kJointThetaDot] = qa * dt;
+  Q[kJointBias][kJointBias] = qb * dt;
+  Q[kJointDisturbance][kJointDisturbance] = qd * dt;
+  Q[kJointUnmodelledAccel][kJointUnmodelledAccel] = qu * dt;
+  Q[kJointAccelBiasX][kJointAccelBiasX] = Q[kJointAccelBiasY][kJointAccelBiasY] = qf * dt;
   detail::propagate(g.P, F, Q);
 }
 
@@ -90,7 +102,7 @@ bool inputs_acceptable(const JointFilterParams<Scalar>& p, Scalar drive, Scalar 
 
 // Gyro: z = thetadot + bias.
 template <typename Scalar>
-std::uint16_t gyro_update(G5<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
+std::uint16_t gyro_update(G7<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
                           float gyro_raw, Scalar dt) {
   const Scalar z = static_cast<Scalar>(gyro_raw);
   if (!std::isfinite(z)) {
@@ -101,7 +113,9 @@ std::uint16_t gyro_update(G5<Scalar>& g, RejectionCounters& rejected, const Join
     ++rejected.gyro_out_of_range;
     return kGyroOutOfRange;
   }
-  const Scalar H[5] = {Scalar(0), Scalar(1), Scalar(1), Scalar(0), Scalar(0)};
+  Scalar H[kJointStates] = {};
+  H[kJointThetaDot] = Scalar(1);
+  H[kJointBias] = Scalar(1);
   const Scalar nu = z - g.x[kJointThetaDot] - g.x[kJointBias];
   const Scalar r = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz * p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / dt;
   switch (detail::scalar_update(g, H, nu, r, p.gates.innovation_gate_chi2)) {
@@ -118,7 +132,7 @@ std::uint16_t gyro_update(G5<Scalar>& g, RejectionCounters& rejected, const Join
 
 // Accelerometer angle against h(x) = atan2(g sin theta - r thetaddot(x), g cos theta - r thetadot^2).
 template <typename Scalar>
-std::uint16_t accel_update(G5<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
+std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
                            const ImuSample& imu, Scalar drive, Scalar dt) {
   const Scalar fx = static_cast<Scalar>(imu.accel_x_m_per_s2);
   const Scalar fy = static_cast<Scalar>(imu.accel_y_m_per_s2);
@@ -131,26 +145,32 @@ std::uint16_t accel_update(G5<Scalar>& g, RejectionCounters& rejected, const Joi
   const Scalar theta = g.x[kJointTheta];
   const Scalar thetadot = g.x[kJointThetaDot];
   const Scalar accel = model_accel(p, g, drive);
-  // With the predicted link acceleration removed, what is left must be gravity.
-  const Scalar gx = fx - r * accel;
-  const Scalar gy = fy + r * thetadot * thetadot;
+  const Scalar bx = g.x[kJointAccelBiasX];
+  const Scalar by = g.x[kJointAccelBiasY];
+  // With the predicted link acceleration and the bias removed, what is left must be gravity.
+  const Scalar gx = fx - r * accel - bx;
+  const Scalar gy = fy + r * thetadot * thetadot - by;
   if (std::abs(std::sqrt(gx * gx + gy * gy) - grav) > p.gates.accel_norm_tolerance_m_per_s2) {
     ++rejected.accel_norm_out_of_range;
     return kAccelNormOutOfRange;
   }
   const Scalar sin_t = std::sin(theta);
   const Scalar cos_t = std::cos(theta);
-  const Scalar u = grav * sin_t - r * accel;                // -f_x predicted
-  const Scalar v = grav * cos_t - r * thetadot * thetadot;  // f_y predicted
+  const Scalar u = grav * sin_t - r * accel - bx;                // -f_x predicted
+  const Scalar v = grav * cos_t - r * thetadot * thetadot + by;  // f_y predicted
   const Scalar n2 = u * u + v * v;
   if (!(n2 > Scalar(0.25) * grav * grav)) {  // the predicted specific force is too small to carry an angle
     ++rejected.accel_norm_out_of_range;
     return kAccelNormOutOfRange;
   }
   // d atan2(u, v) = (v du - u dv) / (u^2 + v^2)
-  const Scalar H[5] = {(v * (grav * cos_t - r * p.accel_from_theta_per_s2) + u * grav * sin_t) / n2,
-                       (-v * r * p.accel_from_thetadot_per_s + Scalar(2) * u * r * thetadot) / n2, Scalar(0),
-                       -v * r * p.accel_from_disturbance_per_s2 / n2, -v * r / n2};
+  Scalar H[kJointStates] = {};
+  H[kJointTheta] = (v * (grav * cos_t - r * p.accel_from_theta_per_s2) + u * grav * sin_t) / n2;
+  H[kJointThetaDot] = (-v * r * p.accel_from_thetadot_per_s + Scalar(2) * u * r * thetadot) / n2;
+  H[kJointDisturbance] = -v * r * p.accel_from_disturbance_per_s2 / n2;
+  H[kJointUnmodelledAccel] = -v * r / n2;
+  H[kJointAccelBiasX] = -v / n2;
+  H[kJointAccelBiasY] = -u / n2;
   const Scalar nu = detail::wrap_angle(accel_angle_rad(fx, fy) - std::atan2(u, v));
   // Isotropic accelerometer noise sigma_f turns into sigma_f / |f| of angle; an unmodelled tangential
   // acceleration e moves -f_x by r e, and the angle by v r e / |f|^2.
@@ -184,6 +204,8 @@ JointFilterOutput<Scalar> output_of(const JointFilterState<Scalar>& s, std::uint
   out.gyro_bias_rad_per_s = s.x(kJointBias);
   out.disturbance_rad = s.x(kJointDisturbance);
   out.unmodelled_accel_rad_per_s2 = s.x(kJointUnmodelledAccel);
+  out.accel_bias_x_m_per_s2 = s.x(kJointAccelBiasX);
+  out.accel_bias_y_m_per_s2 = s.x(kJointAccelBiasY);
   out.theta_sigma_rad = std::sqrt(s.P(kJointTheta, kJointTheta));
   out.flags = flags;
   return out;
@@ -192,7 +214,7 @@ JointFilterOutput<Scalar> output_of(const JointFilterState<Scalar>& s, std::uint
 // Stores g into the state if it is healthy; otherwise falls back to the estimate before the step (zero if
 // that was corrupt too) with the initial covariance. Returns whether a repair was needed.
 template <typename Scalar>
-bool commit(JointFilterState<Scalar>& s, const JointFilterParams<Scalar>& p, const G5<Scalar>& g) {
+bool commit(JointFilterState<Scalar>& s, const JointFilterParams<Scalar>& p, const G7<Scalar>& g) {
   if (detail::healthy(g)) {
     detail::store(g, s.x, s.P);
     return false;
@@ -222,6 +244,8 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
                            p.initial_disturbance_sigma_rad,
                            p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
                            p.unmodelled_accel_time_constant_s,
+                           p.initial_accel_bias_sigma_m_per_s2,
+                           p.accel_bias_walk_m_per_s2_per_sqrt_s,
                            p.initial_theta_sigma_rad,
                            p.initial_thetadot_sigma_rad_per_s,
                            p.initial_bias_sigma_rad_per_s};
@@ -230,12 +254,13 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
   }
   if (p.accel_process_noise_rad_per_s2_per_sqrt_Hz < Scalar(0) || p.unmodelled_accel_rad_per_s2 < Scalar(0) ||
       p.unmodelled_accel_fraction < Scalar(0) || p.disturbance_walk_rad_per_sqrt_s < Scalar(0) ||
-      p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s < Scalar(0)) {
+      p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s < Scalar(0) || p.accel_bias_walk_m_per_s2_per_sqrt_s < Scalar(0)) {
     return FilterParamsStatus::kNegativeProcessNoise;
   }
   if (p.lever_arm_m < Scalar(0)) return FilterParamsStatus::kNegativeLeverArm;
   if (!(p.initial_theta_sigma_rad > Scalar(0)) || !(p.initial_thetadot_sigma_rad_per_s > Scalar(0)) ||
-      !(p.initial_bias_sigma_rad_per_s > Scalar(0)) || !(p.initial_disturbance_sigma_rad > Scalar(0))) {
+      !(p.initial_bias_sigma_rad_per_s > Scalar(0)) || !(p.initial_disturbance_sigma_rad > Scalar(0)) ||
+      !(p.initial_accel_bias_sigma_m_per_s2 > Scalar(0))) {
     return FilterParamsStatus::kNonPositiveInitialSigma;
   }
   // sqrt|a_theta| + |a_thetadot| bounds the magnitude of the eigenvalues of [[0, 1], [a_theta, a_thetadot]].
@@ -252,7 +277,10 @@ template <typename Scalar>
 JointFilterState<Scalar> joint_filter_reset(const JointFilterParams<Scalar>& params, Scalar theta_rad,
                                             Scalar thetadot_rad_per_s, Scalar gyro_bias_rad_per_s) {
   JointFilterState<Scalar> s;
-  s.x << theta_rad, thetadot_rad_per_s, gyro_bias_rad_per_s, Scalar(0), Scalar(0);
+  s.x.setZero();
+  s.x(kJointTheta) = theta_rad;
+  s.x(kJointThetaDot) = thetadot_rad_per_s;
+  s.x(kJointBias) = gyro_bias_rad_per_s;
   s.P = initial_covariance(params);
   s.rejected = RejectionCounters{};
   return s;
@@ -265,7 +293,7 @@ bool joint_filter_predict(JointFilterState<Scalar>& state, const JointFilterPara
     ++state.rejected.bad_step;
     return false;
   }
-  G5<Scalar> g = detail::load(state.x, state.P);
+  G7<Scalar> g = detail::load(state.x, state.P);
   predict_in_place(g, params, drive_rad_per_s2, dt_s);
   commit(state, params, g);
   return true;
@@ -280,7 +308,7 @@ JointFilterOutput<Scalar> joint_filter_step(JointFilterState<Scalar>& state,
     ++state.rejected.bad_step;
     return output_of(state, kStepSkipped);
   }
-  G5<Scalar> g = detail::load(state.x, state.P);
+  G7<Scalar> g = detail::load(state.x, state.P);
   predict_in_place(g, params, drive, dt_s);
   std::uint16_t flags = gyro_update(g, state.rejected, params, input.imu.gyro_z_rad_per_s, dt_s);
   flags = static_cast<std::uint16_t>(flags | accel_update(g, state.rejected, params, input.imu, drive, dt_s));

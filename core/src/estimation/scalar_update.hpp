@@ -76,8 +76,11 @@ enum class UpdateResult { kApplied, kGated, kDegenerate };
 
 // One scalar measurement z = H x + v, var(v) = r, given the innovation nu = z - h(x). Refuses the sample when
 // nu^2 / S exceeds gate_chi2. The covariance update is Joseph's form, (I - K H) P (I - K H)' + K r K', which
-// stays symmetric positive semi-definite under rounding (the short form P - K H P does not in float), and it
-// is symmetrized so that rounding cannot make P' != P.
+// stays symmetric positive semi-definite under rounding (the short form P - K H P does not in float). For a
+// scalar measurement it expands, for any gain K, to
+//   P - K (P H)' - (P H) K' + (H P H' + r) K K',
+// which is O(N^2) instead of the two N x N products, and symmetric by construction (each entry is computed
+// from the same terms as its mirror).
 template <typename Scalar, int N>
 UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar nu, Scalar r,
                            Scalar gate_chi2) {
@@ -96,15 +99,13 @@ UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar 
     K[i] = PH[i] / S;
     g.x[i] += K[i] * nu;
   }
-  Scalar A[N][N];  // I - K H
   for (int i = 0; i < N; ++i) {
-    for (int j = 0; j < N; ++j) A[i][j] = (i == j ? Scalar(1) : Scalar(0)) - K[i] * H[j];
+    for (int j = i; j < N; ++j) {
+      const Scalar v = g.P[i][j] - K[i] * PH[j] - PH[i] * K[j] + S * K[i] * K[j];
+      g.P[i][j] = v;
+      g.P[j][i] = v;
+    }
   }
-  Scalar KrK[N][N];
-  for (int i = 0; i < N; ++i) {
-    for (int j = 0; j < N; ++j) KrK[i][j] = K[i] * r * K[j];
-  }
-  propagate(g.P, A, KrK);
   return UpdateResult::kApplied;
 }
 

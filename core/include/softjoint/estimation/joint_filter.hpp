@@ -2,17 +2,21 @@
 // Extended Kalman filter for the joint angle with the joint model in the prediction.
 //
 // State x = [theta (rad), thetadot (rad/s), gyro bias (rad/s), disturbance d (rad),
-//            unmodelled acceleration a_u (rad/s^2)]  (JointIndex below).
+//            unmodelled acceleration a_u (rad/s^2), accelerometer bias b_x, b_y (m/s^2)]  (JointIndex below).
 // Process model (continuous time):
 //   thetadot' = thetaddot = a_theta theta + a_thetadot thetadot + a_d d + drive + a_u + w,  w white, density q_a
 //   bias'     = w_b,                                                          w_b white, density q_b
 //   d'        = w_d,                                                          w_d white, density q_d
 //   a_u'      = -a_u / tau_u + w_u,                                           w_u white, density q_u
+//   b_x', b_y' = w_f,                                                         w_f white, density q_f
 // Two disturbances on two time scales. a_u is fast and returns to zero (a first-order Gauss-Markov process):
 // it follows what the linear model gets wrong in motion (on the reference plant the identified plane's dynamics
 // are several times slower than the joint's), measured by the gyro's rate of change, so that the link
 // acceleration removed from the accelerometer is the real one and the gyro bias is not dragged by model
 // error. Without a joint model (all a_* zero) it is the classic constant-acceleration kinematic filter.
+// The accelerometer's own bias (PLANT.md: up to 50 mg, i.e. up to 3 deg of apparent tilt) is estimated too: it
+// is fixed in the sensor frame, so as the joint turns it shows up differently in the accelerometer angle while
+// the gyro measures the turn itself; at a single pose it cannot be told from a tilt and stays at its prior.
 // d is the unmeasured disturbance of offset-free control (Muske and Badgwell 2002, Pannocchia and Rawlings
 // 2003): for the equilibrium-plane model it is an equilibrium-angle offset, theta_e = alpha_1 + alpha_2 P_0 +
 // alpha_3 P_1 + d, so a_d = K_s / I. It collects what the linear plane gets wrong at rest (curvature, the
@@ -58,8 +62,10 @@ enum JointIndex : int {
   kJointBias = 2,
   kJointDisturbance = 3,
   kJointUnmodelledAccel = 4,
+  kJointAccelBiasX = 5,
+  kJointAccelBiasY = 6,
 };
-inline constexpr int kJointStates = 5;
+inline constexpr int kJointStates = 7;
 
 template <typename Scalar>
 struct JointFilterParams {
@@ -91,6 +97,9 @@ struct JointFilterParams {
   // The density is a jerk budget: 100 rad/s^2 built up within about 50 ms is 100 / sqrt(0.05) = 450.
   Scalar unmodelled_accel_walk_rad_per_s2_per_sqrt_s = Scalar(300);
   Scalar unmodelled_accel_time_constant_s = Scalar(0.05);
+  // Accelerometer bias: prior spread per axis and random walk. 0.2 m/s^2 is PLANT.md's 20 mg.
+  Scalar initial_accel_bias_sigma_m_per_s2 = Scalar(0.2);
+  Scalar accel_bias_walk_m_per_s2_per_sqrt_s = Scalar(1e-4);
   // Initial standard deviations (reset()).
   Scalar initial_theta_sigma_rad = Scalar(0.5);
   Scalar initial_thetadot_sigma_rad_per_s = Scalar(1);
@@ -103,7 +112,7 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& params);
 
 template <typename Scalar>
 struct JointFilterState {
-  Eigen::Matrix<Scalar, kJointStates, 1> x;             // [theta, thetadot, bias, disturbance, a_u]
+  Eigen::Matrix<Scalar, kJointStates, 1> x;             // [theta, thetadot, bias, d, a_u, b_x, b_y]
   Eigen::Matrix<Scalar, kJointStates, kJointStates> P;  // covariance, symmetric positive definite
   RejectionCounters rejected;
   std::uint32_t consecutive_refusals = 0;  // IMU steps in a row whose gyro or accelerometer was gated out
@@ -122,6 +131,8 @@ struct JointFilterOutput {
   Scalar gyro_bias_rad_per_s;
   Scalar disturbance_rad;
   Scalar unmodelled_accel_rad_per_s2;
+  Scalar accel_bias_x_m_per_s2;
+  Scalar accel_bias_y_m_per_s2;
   Scalar theta_sigma_rad;  // sqrt(P(theta, theta)) after the step
   std::uint16_t flags;     // StepFlag bits
 };
