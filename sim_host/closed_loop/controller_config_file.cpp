@@ -103,6 +103,7 @@ const std::vector<Field>& fields() {
       SJ_F("filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s", filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
            "rad/s^2/sqrt(s)"),
       SJ_F("filter.unmodelled_accel_time_constant_s", filter.unmodelled_accel_time_constant_s, "s"),
+      SJ_F("filter.gyro_innovation_gate_chi2", filter.gyro_innovation_gate_chi2, "1"),
       SJ_F("filter.initial_accel_bias_sigma_m_per_s2", filter.initial_accel_bias_sigma_m_per_s2, "m/s^2"),
       SJ_F("filter.accel_bias_walk_m_per_s2_per_sqrt_s", filter.accel_bias_walk_m_per_s2_per_sqrt_s,
            "m/s^2/sqrt(s)"),
@@ -113,6 +114,9 @@ const std::vector<Field>& fields() {
       SJ_D("stiffness.pressure_max_kPa", stiffness_limits.pressure_max_kPa, "kPa", false),
       SJ_B("stiffness.explicit_slope", explicit_stiffness_slope),
       SJ_D("stiffness.slope_kPa_per_rad", stiffness_slope_kPa_per_rad, "kPa/rad", false),
+      SJ_D("stiffness_curve.k0_Nm_per_rad", stiffness_curve.k0_Nm_per_rad, "N m/rad", false),
+      SJ_D("stiffness_curve.k1_Nm_per_rad_per_kPa", stiffness_curve.k1_Nm_per_rad_per_kPa, "N m/rad/kPa", false),
+      SJ_D("stiffness_curve.k2_Nm_per_rad_per_kPa2", stiffness_curve.k2_Nm_per_rad_per_kPa2, "N m/rad/kPa^2", false),
       // Supervisor.
       SJ_F("supervisor.command_timeout_s", supervisor.command_timeout_s, "s"),
       SJ_F("supervisor.max_sensor_age_s", supervisor.max_sensor_age_s, "s"),

@@ -16,6 +16,8 @@ joint::CommandStatus apply_operator_event(joint::JointController* c, const Opera
     case OperatorAction::kDisarm: return c->disarm(now_us);
     case OperatorAction::kSetMode: return c->set_mode(e.mode, now_us);
     case OperatorAction::kSetSetpoint: return c->set_setpoint(e.theta_goal_rad, e.stiffness_pressure_kPa, now_us);
+    case OperatorAction::kSetSetpointStiffness:
+      return c->set_setpoint_stiffness(e.theta_goal_rad, e.stiffness_Nm_per_rad, now_us);
     case OperatorAction::kDirectPressures: return c->set_direct_pressures(e.p_d0_kPa, e.p_d1_kPa, now_us);
     case OperatorAction::kEmergencyStop: c->emergency_stop(); return joint::CommandStatus::kAccepted;
     case OperatorAction::kResetFaults: return c->reset_faults(now_us);

@@ -46,6 +46,15 @@ OperatorEvent setpoint_at(double t_s, double theta_goal_rad, double stiffness_pr
   return e;
 }
 
+OperatorEvent setpoint_stiffness_at(double t_s, double theta_goal_rad, double stiffness_Nm_per_rad) {
+  OperatorEvent e;
+  e.at_us = to_us(t_s);
+  e.action = OperatorAction::kSetSetpointStiffness;
+  e.theta_goal_rad = static_cast<float>(theta_goal_rad);
+  e.stiffness_Nm_per_rad = static_cast<float>(stiffness_Nm_per_rad);
+  return e;
+}
+
 OperatorEvent direct_pressures_at(double t_s, double p_d0_kPa, double p_d1_kPa) {
   OperatorEvent e;
   e.at_us = to_us(t_s);

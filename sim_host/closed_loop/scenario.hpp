@@ -18,6 +18,7 @@ enum class OperatorAction : uint8_t {
   kDisarm,
   kSetMode,           // mode
   kSetSetpoint,       // theta_goal_rad, stiffness_pressure_kPa
+  kSetSetpointStiffness,  // theta_goal_rad, stiffness_Nm_per_rad (mapped to P_S by the controller's K(P_S))
   kDirectPressures,   // p_d0_kPa, p_d1_kPa
   kEmergencyStop,
   kResetFaults,
@@ -29,6 +30,7 @@ struct OperatorEvent {
   uint8_t mode = 0;  // joint::ControlMode
   float theta_goal_rad = 0.0f;
   float stiffness_pressure_kPa = 0.0f;
+  float stiffness_Nm_per_rad = 0.0f;
   float p_d0_kPa = 0.0f;
   float p_d1_kPa = 0.0f;
 };
@@ -67,6 +69,7 @@ void add_plant_event(Scenario* scenario, const PlantEvent& event);
 OperatorEvent arm_at(double t_s);
 OperatorEvent mode_at(double t_s, uint8_t mode);
 OperatorEvent setpoint_at(double t_s, double theta_goal_rad, double stiffness_pressure_kPa);
+OperatorEvent setpoint_stiffness_at(double t_s, double theta_goal_rad, double stiffness_Nm_per_rad);
 OperatorEvent direct_pressures_at(double t_s, double p_d0_kPa, double p_d1_kPa);
 PlantEvent torque_at(double t_s, double torque_Nm);
 PlantEvent fault_at(double t_s, const sim::FaultEvent& fault);

@@ -1,5 +1,6 @@
 #include "experiments.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <cstdio>
@@ -10,6 +11,7 @@
 #include "rng.hpp"
 #include "softjoint/joint/joint_state.hpp"
 #include "step_metrics.hpp"
+#include "stiffness_staircase.hpp"
 
 namespace softjoint::experiments {
 namespace {
@@ -311,69 +313,90 @@ bool run_fig8(const RunContext& ctx, JsonObject* summary, std::string* error) {
 
 // ---------------------------------------------------------------------------------------------- stiffness
 bool run_stiffness(const RunContext& ctx, JsonObject* summary, std::string* error) {
-  // Torque staircase 0, +T, 0, -T, 0 (3 s each after 4 s to settle); K is the secant over +-T, which includes
-  // the hysteresis band (the stiffness a user pushing the joint feels), measured on the last second of each.
-  const double torque_Nm = 4.0;
-  const double settle_s = 4.0, hold_s = 3.0;
-  const std::vector<double> grid_kPa = {20.0, 40.0, 60.0, 80.0, 100.0, 120.0};
-  struct Mode {
-    const char* name;
-    uint8_t mode;
-  };
-  const Mode modes[] = {{"pressure_loops", static_cast<uint8_t>(ControlMode::kDirectPressure)}, {"mpc", kMpc4}};
-  JsonObject by_mode;
-  double ratios[2] = {0.0, 0.0};
-  for (int mi = 0; mi < 2; ++mi) {
-    std::vector<double> k_values;
-    JsonObject per;
-    for (double ps : grid_kPa) {
-      Scenario sc;
-      sc.name = "stiffness";
-      sc.duration_s = settle_s + 4.0 * hold_s;
-      closed_loop::add_standard_start(&sc, modes[mi].mode);
-      if (modes[mi].mode == kMpc4) {
-        closed_loop::add_operator_event(&sc, closed_loop::setpoint_at(0.1, 0.0, ps));
-      } else {
-        closed_loop::add_operator_event(&sc, closed_loop::direct_pressures_at(0.1, ps, ps));
-      }
-      const double levels[] = {torque_Nm, 0.0, -torque_Nm, 0.0};
-      for (int i = 0; i < 4; ++i) {
-        closed_loop::add_plant_event(&sc, closed_loop::torque_at(settle_s + i * hold_s, levels[i]));
-      }
-      RunLog log;
-      if (!run_scenario(ctx, ctx.controller, sc, &log, error)) return false;
-      char file[64];
-      std::snprintf(file, sizeof file, "stiffness_%s_%03.0fkPa.csv", modes[mi].name, ps);
-      if (!write_csv(ctx, log, file, error)) return false;
-      const auto plus = mean_theta(log, settle_s + hold_s - 1.0, settle_s + hold_s);
-      const auto minus = mean_theta(log, settle_s + 3.0 * hold_s - 1.0, settle_s + 3.0 * hold_s);
-      const double k = plus && minus && std::fabs(*plus - *minus) > 1e-6 ? 2.0 * torque_Nm / (*plus - *minus) : kNaN;
-      k_values.push_back(k);
+  // The operator commands a stiffness in N m/rad (setpoint_stiffness, mapped to P_S by the controller's
+  // identified K(P_S) curve) at 0 deg. Once the MPC has settled the joint there, the controller holds the
+  // pressures it reached (hold_pressures mode): that is the stiffness a contact shorter than the offset-free
+  // loop's disturbance time constant meets (a sustained torque is a disturbance the MPC rejects, see the
+  // disturbance experiment). K is the local slope d tau / d theta on one branch of the hysteresis, measured with
+  // the staircase tools/sysid identifies K(P_S) with (sim_host/plant/stiffness_staircase.hpp); the band between
+  // the branches is reported on its own.
+  // Six stiffnesses across what the P_S range reaches (K(0..137.9 kPa) = 9..62 N m/rad with the tuned curve).
+  const std::vector<double> commanded = {15.0, 24.0, 33.0, 42.0, 51.0, 60.0};  // N m/rad
+  const double settle_s = 3.0;
+  const sim::StiffnessStaircase st;
+  std::vector<double> measured, error_pct, band_deg, ps_used;
+  RunQuality quality;
+  double worst_pct = 0.0;
+  bool all_measured = true;
+  for (double k_cmd : commanded) {
+    Scenario sc;
+    sc.name = "stiffness";
+    closed_loop::add_standard_start(&sc, kMpc4);
+    closed_loop::add_operator_event(&sc, closed_loop::setpoint_stiffness_at(0.1, 0.0, k_cmd));
+    const double hold_at_s = settle_s;
+    closed_loop::add_operator_event(&sc, closed_loop::mode_at(hold_at_s,
+                                                              static_cast<uint8_t>(ControlMode::kHoldPressures)));
+    double t = hold_at_s + 0.2;
+    auto level = [&](double torque_Nm) {
+      closed_loop::add_plant_event(&sc, closed_loop::torque_at(t, torque_Nm));
+      t += st.hold_s;
+      return t;
+    };
+    level(st.preload_Nm);
+    for (double x : st.switch_levels_Nm) level(x);
+    std::vector<double> level_end_s;
+    for (double x : st.measure_levels_Nm) level_end_s.push_back(level(x));
+    level(st.overshoot_Nm);
+    const double down_end_s = level(st.middle_level_Nm());
+    sc.duration_s = t + 0.1;
+    RunLog log;
+    if (!run_scenario(ctx, ctx.controller, sc, &log, error)) return false;
+    char file[64];
+    std::snprintf(file, sizeof file, "stiffness_%02.0fNm_per_rad.csv", k_cmd);
+    if (!write_csv(ctx, log, file, error)) return false;
+    quality.add(log, 0.5);
+    std::vector<double> theta;
+    for (double end : level_end_s) theta.push_back(mean_theta(log, end - st.average_s, end).value_or(kNaN));
+    // A refused stiffness command is a failure of this experiment, not a measurement at some other P_S.
+    const double k = log.refusals.empty() ? sim::staircase_stiffness(st.measure_levels_Nm, theta).value_or(kNaN) : kNaN;
+    const auto down = mean_theta(log, down_end_s - st.average_s, down_end_s);
+    band_deg.push_back(down ? (*down - theta[st.measure_levels_Nm.size() / 2]) * kRadToDeg : kNaN);
+    double ps = kNaN;
+    for (const auto& r : log.rows) {
+      if (r.t_s <= hold_at_s) ps = r.stiffness_pressure_kPa;
     }
-    double kmin = 1e9, kmax = 0.0;
-    for (double k : k_values) {
-      if (std::isfinite(k) && k > 0.0) {
-        kmin = std::fmin(kmin, k);
-        kmax = std::fmax(kmax, k);
-      }
+    ps_used.push_back(ps);
+    measured.push_back(k);
+    const double pct = std::isfinite(k) ? 100.0 * (k - k_cmd) / k_cmd : kNaN;
+    error_pct.push_back(pct);
+    if (std::isfinite(pct)) {
+      worst_pct = std::fmax(worst_pct, std::fabs(pct));
+    } else {
+      all_measured = false;
     }
-    ratios[mi] = kmax > 0.0 ? kmax / kmin : kNaN;
-    per.numbers("stiffness_pressure_kPa", grid_kPa).numbers("K_Nm_per_rad", k_values);
-    per.number("stiffness_ratio", ratios[mi]);
-    by_mode.object(modes[mi].name, per);
-    std::printf("stiffness (%s): K =", modes[mi].name);
-    for (double k : k_values) std::printf(" %.1f", k);
-    std::printf(" N m/rad at P_S =");
-    for (double p : grid_kPa) std::printf(" %.0f", p);
-    std::printf(" kPa; ratio %.2f\n", ratios[mi]);
+    std::printf("stiffness: commanded %5.1f N m/rad (P_S %6.1f kPa) -> measured %6.2f N m/rad (%+.1f %%), band %.2f deg\n",
+                k_cmd, ps, k, pct, band_deg.back());
   }
-  summary->object("modes", by_mode);
-  summary->number("stiffness_ratio", ratios[0]);
-  summary->number("stiffness_ratio_pressure_loops", ratios[0]);
-  summary->number("stiffness_ratio_mpc", ratios[1]);
-  summary->number("torque_step_Nm", torque_Nm);
-  summary->text("definition", "K = 2 T / (theta(+T) - theta(-T)), mean theta over the last 1 s of each 3 s hold");
-  summary->boolean("target_met", ratios[0] >= 3.0);
+  summary->numbers("stiffness_commanded_Nm_per_rad", commanded).numbers("stiffness_measured_Nm_per_rad", measured);
+  summary->numbers("stiffness_error_pct", error_pct).numbers("stiffness_pressure_kPa", ps_used);
+  summary->numbers("hysteresis_band_deg", band_deg);
+  // A stiffness that could not be measured is reported as such, never as a small error.
+  summary->number("stiffness_error_max_pct", all_measured ? std::optional<double>(worst_pct) : std::nullopt);
+  summary->integer("stiffness_measured_count", static_cast<long long>(
+                                                    std::count_if(measured.begin(), measured.end(),
+                                                                  [](double v) { return std::isfinite(v); })));
+  double kmin = 1e300, kmax = 0.0;
+  for (double k : measured) {
+    if (std::isfinite(k)) kmin = std::fmin(kmin, k), kmax = std::fmax(kmax, k);
+  }
+  summary->number("stiffness_ratio", kmax > 0.0 && all_measured ? std::optional<double>(kmax / kmin) : std::nullopt);
+  summary->text("stiffness_ratio_definition", "largest measured K over the smallest, over the commanded stiffnesses");
+  summary->text("definition", "K = local slope d tau / d theta on the rising branch (sim_host/plant/"
+                              "stiffness_staircase.hpp: preload -6 N m, switch levels -3, 0, measured 1..3 N m in "
+                              "0.5 N m steps), pressures held at what the MPC reached for the commanded stiffness "
+                              "at 0 deg; band = descending minus rising angle at 2 N m");
+  quality.write(summary);
+  summary->boolean("target_met", all_measured && worst_pct <= 10.0);
   return true;
 }
 

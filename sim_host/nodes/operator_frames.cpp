@@ -29,6 +29,11 @@ bool operator_event_frame(const closed_loop::OperatorEvent& e, uint8_t node, pro
       m.setpoint.theta_goal_rad = e.theta_goal_rad;
       m.setpoint.stiffness_pressure_kPa = e.stiffness_pressure_kPa;
       break;
+    case OperatorAction::kSetSetpointStiffness:
+      m.kind = proto::MessageKind::kSetpointStiffness;
+      m.setpoint_stiffness.theta_goal_rad = e.theta_goal_rad;
+      m.setpoint_stiffness.stiffness_Nm_per_rad = e.stiffness_Nm_per_rad;
+      break;
     case OperatorAction::kDirectPressures:
       m.kind = proto::MessageKind::kDirectPressure;
       m.direct_pressure.pressure_d0_kPa = e.p_d0_kPa;
@@ -52,6 +57,7 @@ bool operator_action_of(const proto::CanFrame& frame, OperatorAction* action) {
       return true;
     case proto::MessageKind::kSetMode: *action = OperatorAction::kSetMode; return true;
     case proto::MessageKind::kSetpoint: *action = OperatorAction::kSetSetpoint; return true;
+    case proto::MessageKind::kSetpointStiffness: *action = OperatorAction::kSetSetpointStiffness; return true;
     case proto::MessageKind::kDirectPressure: *action = OperatorAction::kDirectPressures; return true;
     case proto::MessageKind::kEmergencyStop: *action = OperatorAction::kEmergencyStop; return true;
     default: return false;
@@ -65,6 +71,10 @@ bool quantize_for_bus(closed_loop::Scenario* scenario, uint8_t node) {
     if (!operator_event_frame(e, node, &f)) return false;
     proto::Message m;
     if (proto::decode(f, &m) != proto::DecodeStatus::kOk) return false;
+    if (m.kind == proto::MessageKind::kSetpointStiffness) {
+      e.theta_goal_rad = m.setpoint_stiffness.theta_goal_rad;
+      e.stiffness_Nm_per_rad = m.setpoint_stiffness.stiffness_Nm_per_rad;
+    }
     if (m.kind == proto::MessageKind::kSetpoint) {
       e.theta_goal_rad = m.setpoint.theta_goal_rad;
       e.stiffness_pressure_kPa = m.setpoint.stiffness_pressure_kPa;

@@ -135,6 +135,11 @@ def stiffness_kpa(args):
 
 def cmd_set(args, p, joint):
     theta = math.radians(args.angle_deg) if args.angle_rad is None else args.angle_rad
+    if args.stiffness_nm_per_rad is not None:
+        # The joint maps N m/rad to P_S through its identified K(P_S) curve (setpoint_stiffness).
+        joint.send("setpoint_stiffness", theta_goal_rad=theta, stiffness_Nm_per_rad=args.stiffness_nm_per_rad)
+        print(f"setpoint theta_goal={math.degrees(theta):.3f} deg K={args.stiffness_nm_per_rad:.2f} N m/rad")
+        return 0
     joint.send("setpoint", theta_goal_rad=theta, stiffness_pressure_kPa=stiffness_kpa(args))
     print(f"setpoint theta_goal={math.degrees(theta):.3f} deg P_S={stiffness_kpa(args):.2f} kPa")
     return 0
@@ -301,13 +306,14 @@ def build_parser():
     s = sub.add_parser("mode", help="select the controller")
     s.add_argument("mode", choices=sorted(MODES))
     s.add_argument("--no-wait", action="store_true")
-    s = sub.add_parser("set", help="goal angle and stiffness pressure P_S")
+    s = sub.add_parser("set", help="goal angle and stiffness (pressure P_S, or N m/rad)")
     g = s.add_mutually_exclusive_group()
     g.add_argument("--angle-deg", type=float, default=0.0)
     g.add_argument("--angle-rad", type=float, default=None)
     g = s.add_mutually_exclusive_group(required=True)
     g.add_argument("--stiffness-psig", type=float)
     g.add_argument("--stiffness-kpa", type=float)
+    g.add_argument("--stiffness-nm-per-rad", type=float, help="stiffness in N m/rad (the joint's K(P_S) curve)")
     s = sub.add_parser("pressure", help="direct desired pressures P_D0 P_D1 (psig; --kpa for kPa)")
     s.add_argument("p0", type=float)
     s.add_argument("p1", type=float)

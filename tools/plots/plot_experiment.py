@@ -55,7 +55,9 @@ def plot_table1(d, summary):
         path = os.path.join(d, f"table1_{name}.csv")
         if os.path.exists(path):
             s = summary.get(name, {})
-            title = (f"Table I sequence, {name}: rise {s.get('rise_s')} s, settling {s.get('settling_s')} s, "
+            steps = s.get("steps")
+            title = (f"Table I sequence, {name}: rise {s.get('rise_s')} s ({s.get('rise_reached')}/{steps} reached), "
+                     f"settling {s.get('settling_s')} s ({s.get('settling_reached')}/{steps}), "
                      f"overshoot {s.get('overshoot_pct')} %")
             angle_pressure_figure(read_csv(path), title, os.path.join(d, f"table1_{name}.png"))
     # Bar chart beside the paper's numbers.
@@ -64,11 +66,23 @@ def plot_table1(d, summary):
     rows = [("paper mpc4", summary["paper"]["mpc4"]), ("paper mpc2", summary["paper"]["mpc2"])]
     rows += [(f"ours {n}", summary[n]) for n in ("mpc4", "mpc2", "mpc4_paper_model")
              if summary.get(n, {}).get("available")]
+    reached_key = {"rise_s": "rise_reached", "settling_s": "settling_reached"}
     for ax, (key, label) in zip(axes, metrics):
-        names = [r[0] for r in rows]
-        vals = [r[1].get(key) if r[1].get(key) is not None else 0.0 for r in rows]
-        sds = [r[1].get(key + "_sd") or 0.0 for r in rows]
-        ax.bar(range(len(rows)), vals, yerr=sds, color=["0.6", "0.8", "b", "g", "c"][: len(rows)])
+        # A missing mean is drawn as a hatched "n/a" gap, never as a zero bar (a perfect score).
+        names, vals, sds = [], [], []
+        for r in rows:
+            counts = ""
+            if key in reached_key and reached_key[key] in r[1]:
+                counts = f" ({r[1][reached_key[key]]}/{r[1].get('steps')})"
+            names.append(r[0] + counts)
+            vals.append(r[1].get(key))
+            sds.append(r[1].get(key + "_sd") or 0.0)
+        colors = ["0.6", "0.8", "b", "g", "c"][: len(rows)]
+        for i, v in enumerate(vals):
+            if v is None:
+                ax.text(i, 0, "n/a", ha="center", va="bottom", fontsize=8)
+            else:
+                ax.bar(i, v, yerr=sds[i], color=colors[i])
         ax.set_xticks(range(len(rows)))
         ax.set_xticklabels(names, rotation=30, ha="right", fontsize=8)
         ax.set_title(label)
@@ -86,13 +100,14 @@ def plot_single(d, name, summary, key):
 
 def plot_stiffness(d, summary):
     fig, ax = plt.subplots(figsize=(7, 4.5))
-    for mode, style in (("pressure_loops", "o-"), ("mpc", "s-")):
-        m = summary["modes"][mode]
-        ax.plot(m["stiffness_pressure_kPa"], m["K_Nm_per_rad"], style,
-                label=f"{mode} (ratio {m['stiffness_ratio']:.2f})")
-    ax.set_xlabel("P_S [kPa]")
+    cmd = summary["stiffness_commanded_Nm_per_rad"]
+    meas = [m if m is not None else float("nan") for m in summary["stiffness_measured_Nm_per_rad"]]
+    ax.plot(cmd, cmd, "k--", lw=0.8, label="commanded")
+    ax.plot(cmd, meas, "o-", label=f"measured ({summary.get('stiffness_measured_count')}/{len(cmd)} measured, "
+                                   f"max error {summary.get('stiffness_error_max_pct')} %)")
+    ax.set_xlabel("commanded stiffness [N m/rad]")
     ax.set_ylabel("K = d tau / d theta [N m/rad]")
-    ax.set_title("Joint stiffness against the stiffness pressure")
+    ax.set_title("Commanded against measured stiffness (pressures held, one hysteresis branch)")
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()

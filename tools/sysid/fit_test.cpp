@@ -90,5 +90,51 @@ TEST(SysidFit, AngleModelIsRecoveredFromSyntheticSteps) {
   EXPECT_LT(fit.rms_rad, 1e-4);
 }
 
+// The equilibrium plane, thetaddot = (K_s/I)(c + alpha_2 P_0 + alpha_3 P_1 - theta) - (K_d/I) thetadot, each
+// segment with its own plane offset c (the plane's error at that operating point). The truth is integrated
+// independently of simulate_angle (RK4 on 10 substeps of each sample, pressures held), from rest on the plane;
+// the fit has to find each segment's c from its settled end and then K_s/I, K_d/I from the transient.
+TEST(SysidFit, EquilibriumPlaneModelIsRecoveredFromSyntheticSteps) {
+  const double alpha2 = 0.009, alpha3 = -0.0085, ks = 450.0, kd = 38.0, dt = 1e-3;
+  std::vector<AngleSegment> segs;
+  const double steps_kPa[] = {20.0, -30.0, 10.0};
+  const double offsets_rad[] = {0.05, -0.03, 0.0};  // +2.9, -1.7, 0 deg of plane error
+  for (int i = 0; i < 3; ++i) {
+    const double d = steps_kPa[i], c = offsets_rad[i];
+    AngleSegment s;
+    s.dt_s = dt;
+    s.pd0.assign(2000, 70.0 + d);
+    s.pd1.assign(2000, 70.0 - d);
+    s.p0 = simulate_pressure(13.0, 13.0, 70.0, s.pd0, dt);
+    s.p1 = simulate_pressure(13.0, 13.0, 70.0, s.pd1, dt);
+    s.thetadot0_rad_per_s = 0.0;
+    double th = c + alpha2 * 70.0 + alpha3 * 70.0, om = 0.0;
+    for (size_t k = 0; k < s.p0.size(); ++k) {
+      s.theta_rad.push_back(th);
+      const double eq = c + alpha2 * s.p0[k] + alpha3 * s.p1[k];
+      auto acc = [&](double t, double w) { return ks * (eq - t) - kd * w; };
+      const double h = dt / 10.0;
+      for (int j = 0; j < 10; ++j) {
+        const double k1t = om, k1w = acc(th, om);
+        const double k2t = om + 0.5 * h * k1w, k2w = acc(th + 0.5 * h * k1t, k2t);
+        const double k3t = om + 0.5 * h * k2w, k3w = acc(th + 0.5 * h * k2t, k3t);
+        const double k4t = om + h * k3w, k4w = acc(th + h * k3t, k4t);
+        th += h / 6.0 * (k1t + 2.0 * k2t + 2.0 * k3t + k4t);
+        om += h / 6.0 * (k1w + 2.0 * k2w + 2.0 * k3w + k4w);
+      }
+    }
+    segs.push_back(s);
+  }
+  const AngleFit fit = fit_angle_model(segs, alpha2, alpha3, AngleModel::kEquilibriumPlane);
+  // Semi-implicit Euler at 1 kHz against the exact solution (wn dt = 0.021) costs a little in the damping:
+  // measured K_s/I = 450.03, K_d/I = 38.20, RMS 5e-5 rad (Eq. 7 below: 7e-3 rad).
+  EXPECT_NEAR(fit.ks_over_i, ks, 0.002 * ks);
+  EXPECT_NEAR(fit.kd_over_i, kd, 0.015 * kd);
+  EXPECT_LT(fit.rms_rad, 1e-4);
+  // The structure matters: Eq. 7 (the torque from P_D - P) cannot describe these segments, whatever its pair.
+  const AngleFit eq7 = fit_angle_model(segs, alpha2, alpha3, AngleModel::kPaperEq7);
+  EXPECT_GT(eq7.rms_rad, 10.0 * fit.rms_rad);
+}
+
 }  // namespace
 }  // namespace softjoint::sysid

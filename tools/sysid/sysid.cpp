@@ -1,5 +1,8 @@
 #include "sysid.hpp"
 
+#include "stiffness_staircase.hpp"
+
+#include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -64,8 +67,110 @@ SysidConfig short_config(const sim::PlantParams& plant, uint64_t seed) {
   c.plane_window_kPa = 5.0 * kPsi_kPa;
   c.torque_levels_Nm = {-6.0, -3.0, 0.0, 3.0, 6.0};
   c.angle_steps_kPa = {20.684, -20.684, 34.474};
+  c.stiffness_grid_kPa = {40.0, 70.0, 100.0};
   return c;
 }
+
+namespace {
+
+struct StaircaseResult {
+  double stiffness_Nm_per_rad = 0.0;  // mean of the two branches' local slopes
+  double rms_rad = 0.0;
+  double band_rad = 0.0;              // mean angle gap between the branches at the same torque
+};
+
+// A known torque staircase with the bladders held at (p0, p1): up to the top level and back down. The first
+// level preloads the hysteresis onto one branch; each monotonic sweep is fitted alone (its local slope, the
+// band excluded) and the two slopes averaged.
+bool torque_staircase(const SysidConfig& c, double p0_kPa, double p1_kPa, Rig* rig, std::vector<RigSample>* log,
+                      StaircaseResult* out) {
+  rig->set_desired_kPa(p0_kPa, p1_kPa);
+  rig->set_external_torque_Nm(c.torque_levels_Nm.front());
+  rig->run(c.settle_s, log);
+  std::vector<double> up_t, up_a, down_t, down_a;
+  std::vector<double> sweep = c.torque_levels_Nm;
+  for (auto it = c.torque_levels_Nm.rbegin() + 1; it != c.torque_levels_Nm.rend(); ++it) sweep.push_back(*it);
+  for (size_t j = 0; j < sweep.size(); ++j) {
+    rig->set_external_torque_Nm(sweep[j]);
+    const size_t begin = log->size();
+    rig->run(c.torque_hold_s, log);
+    const double angle = mean_over_tail(*log, begin, log->size(), 0.5, &RigSample::accel_angle_rad);
+    const bool ascending = j > 0 && j < c.torque_levels_Nm.size();
+    const bool descending = j >= c.torque_levels_Nm.size();
+    if (ascending) up_t.push_back(sweep[j]), up_a.push_back(angle);
+    if (descending) down_t.push_back(sweep[j]), down_a.push_back(angle);
+  }
+  rig->set_external_torque_Nm(0.0);
+  double k_up = 0.0, k_down = 0.0, rms_up = 0.0, rms_down = 0.0;
+  if (!fit_static_stiffness(up_t, up_a, &k_up, &rms_up) || !fit_static_stiffness(down_t, down_a, &k_down, &rms_down)) {
+    return false;
+  }
+  out->stiffness_Nm_per_rad = 0.5 * (k_up + k_down);
+  out->rms_rad = std::sqrt(0.5 * (rms_up * rms_up + rms_down * rms_down));
+  // The band: the descending sweep's angle against the ascending one's at the torques both visited.
+  double gap = 0.0;
+  int n = 0;
+  for (size_t i = 0; i < down_t.size(); ++i) {
+    for (size_t j = 0; j < up_t.size(); ++j) {
+      if (down_t[i] == up_t[j]) gap += std::fabs(down_a[i] - up_a[j]), ++n;
+    }
+  }
+  out->band_rad = n > 0 ? gap / static_cast<double>(n) : 0.0;
+  return true;
+}
+
+// The local slope on one branch at (p_s, p_s), with the staircase the stiffness experiment checks against
+// (sim_host/plant/stiffness_staircase.hpp).
+bool branch_stiffness(double p_s_kPa, Rig* rig, std::vector<RigSample>* log, StaircaseResult* out) {
+  const sim::StiffnessStaircase st;
+  rig->set_desired_kPa(p_s_kPa, p_s_kPa);
+  rig->set_external_torque_Nm(0.0);
+  rig->run(2.0, log);
+  auto level = [&](double torque_Nm) {
+    rig->set_external_torque_Nm(torque_Nm);
+    const size_t begin = log->size();
+    rig->run(st.hold_s, log);
+    return mean_over_tail(*log, begin, log->size(), st.average_s, &RigSample::accel_angle_rad);
+  };
+  level(st.preload_Nm);
+  for (double t : st.switch_levels_Nm) level(t);
+  std::vector<double> theta;
+  for (double t : st.measure_levels_Nm) theta.push_back(level(t));
+  level(st.overshoot_Nm);
+  const double down = level(st.middle_level_Nm());
+  rig->set_external_torque_Nm(0.0);
+  const auto k = sim::staircase_stiffness(st.measure_levels_Nm, theta);
+  if (!k) return false;
+  out->stiffness_Nm_per_rad = *k;
+  out->band_rad = down - theta[st.measure_levels_Nm.size() / 2];
+  return true;
+}
+
+// Least-squares parabola y = k0 + k1 x + k2 x^2; false with fewer than 3 points or a singular fit.
+bool fit_quadratic(const std::vector<double>& x, const std::vector<double>& y, double k[3], double* rms) {
+  const size_t n = x.size();
+  if (n < 3 || y.size() != n) return false;
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d aty = Eigen::Vector3d::Zero();
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d row(1.0, x[i], x[i] * x[i]);
+    ata += row * row.transpose();
+    aty += row * y[i];
+  }
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(ata);
+  if (!lu.isInvertible()) return false;
+  const Eigen::Vector3d c = lu.solve(aty);
+  double sum = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const double e = y[i] - (c(0) + c(1) * x[i] + c(2) * x[i] * x[i]);
+    sum += e * e;
+  }
+  for (int j = 0; j < 3; ++j) k[j] = c(j);
+  *rms = std::sqrt(sum / static_cast<double>(n));
+  return true;
+}
+
+}  // namespace
 
 bool run_sysid(const SysidConfig& c, SysidResult* r) {
   std::string error;
@@ -168,30 +273,40 @@ bool run_sysid(const SysidConfig& c, SysidResult* r) {
   r->angle_steps = steps;
   r->angle_steps.push_back(held_out);
 
-  // 4. Static stiffness from a known torque staircase at the operating point. The first level preloads the
-  //    hysteresis onto one branch; each monotonic sweep is fitted and the two slopes averaged.
-  rig.set_desired_kPa(c.op0_kPa, c.op1_kPa);
-  std::vector<double> up_t, up_a, down_t, down_a;
-  std::vector<double> sweep = c.torque_levels_Nm;
-  for (auto it = c.torque_levels_Nm.rbegin() + 1; it != c.torque_levels_Nm.rend(); ++it) sweep.push_back(*it);
-  for (size_t j = 0; j < sweep.size(); ++j) {
-    rig.set_external_torque_Nm(sweep[j]);
-    const size_t begin = log.size();
-    rig.run(c.torque_hold_s, &log);
-    const double angle = mean_over_tail(log, begin, log.size(), 0.5, &RigSample::accel_angle_rad);
-    const bool ascending = j > 0 && j < c.torque_levels_Nm.size();
-    const bool descending = j >= c.torque_levels_Nm.size();
-    if (ascending) up_t.push_back(sweep[j]), up_a.push_back(angle);
-    if (descending) down_t.push_back(sweep[j]), down_a.push_back(angle);
-  }
-  rig.set_external_torque_Nm(0.0);
-  double k_up = 0.0, k_down = 0.0, rms_up = 0.0, rms_down = 0.0;
-  if (!fit_static_stiffness(up_t, up_a, &k_up, &rms_up) || !fit_static_stiffness(down_t, down_a, &k_down, &rms_down)) {
+  // 4. Static stiffness from a known torque staircase at the operating point.
+  StaircaseResult stair;
+  if (!torque_staircase(c, c.op0_kPa, c.op1_kPa, &rig, &log, &stair)) {
     r->error = "static stiffness: the angle did not follow the torque";
     return false;
   }
-  r->stiffness_Nm_per_rad = 0.5 * (k_up + k_down);
-  r->stiffness_rms_rad = std::sqrt(0.5 * (rms_up * rms_up + rms_down * rms_down));
+  r->stiffness_Nm_per_rad = stair.stiffness_Nm_per_rad;
+  r->stiffness_rms_rad = stair.rms_rad;
+  // 5. The stiffness curve K(P_S): the local slope on one branch with both bladders at each P_S.
+  for (double ps : c.stiffness_grid_kPa) {
+    StaircaseResult at;
+    if (!branch_stiffness(ps, &rig, &log, &at)) {
+      r->error = "stiffness curve: the angle did not follow the torque";
+      return false;
+    }
+    r->stiffness_curve_kPa.push_back(ps);
+    r->stiffness_curve_Nm_per_rad.push_back(at.stiffness_Nm_per_rad);
+    r->hysteresis_band_rad.push_back(at.band_rad);
+  }
+  double curve[3] = {0.0, 0.0, 0.0};
+  if (!fit_quadratic(r->stiffness_curve_kPa, r->stiffness_curve_Nm_per_rad, curve, &r->stiffness_curve_rms_Nm_per_rad)) {
+    r->error = "stiffness curve: the fit is singular (fewer than 3 distinct P_S)";
+    return false;
+  }
+  r->stiffness_curve_k0_Nm_per_rad = curve[0];
+  r->stiffness_curve_k1_Nm_per_rad_per_kPa = curve[1];
+  r->stiffness_curve_k2_Nm_per_rad_per_kPa2 = curve[2];
+  const double lo = c.stiffness_grid_kPa.front(), hi = c.stiffness_grid_kPa.back();
+  if (!(curve[1] + 2.0 * curve[2] * lo > 0.0) || !(curve[1] + 2.0 * curve[2] * hi > 0.0)) {
+    r->error = "stiffness curve: K does not rise with P_S over the grid";
+    return false;
+  }
+  rig.set_desired_kPa(c.op0_kPa, c.op1_kPa);
+
   // I and K_d of the structure the controller predicts with (ControllerConfig::mpc_model, the equilibrium plane):
   // Eq. 7's pair describes a different equation and is about 2x slower in natural frequency on this plant.
   r->inertia_kg_m2 = r->stiffness_Nm_per_rad / r->angle_plane.ks_over_i;
@@ -231,6 +346,13 @@ std::string format_report(const SysidConfig& c, const SysidResult& r) {
       r.alpha1_rad * kRad_deg, r.alpha2_rad_per_kPa, r.alpha3_rad_per_kPa);
   add("# static stiffness at the operating point: K_s = %.3f N m/rad (line fit RMS %.3f deg)", r.stiffness_Nm_per_rad,
       r.stiffness_rms_rad * kRad_deg);
+  add("# stiffness curve K(P_S) = %.3f + %.5f P_S + %.3e P_S^2 N m/rad (both bladders at P_S; local slope on the "
+      "rising branch, sim_host/plant/stiffness_staircase.hpp; fit RMS %.3f N m/rad):", r.stiffness_curve_k0_Nm_per_rad, r.stiffness_curve_k1_Nm_per_rad_per_kPa,
+      r.stiffness_curve_k2_Nm_per_rad_per_kPa2, r.stiffness_curve_rms_Nm_per_rad);
+  for (size_t i = 0; i < r.stiffness_curve_kPa.size(); ++i) {
+    add("#   P_S %6.1f kPa: K %7.3f N m/rad, hysteresis band %.2f deg", r.stiffness_curve_kPa[i],
+        r.stiffness_curve_Nm_per_rad[i], r.hysteresis_band_rad[i] * kRad_deg);
+  }
   add("# angle steps, equilibrium plane (the controller's structure): K_s/I = %.2f 1/s^2, K_d/I = %.3f 1/s, "
       "residual RMS %.3f deg", r.angle_plane.ks_over_i, r.angle_plane.kd_over_i, r.angle_plane.rms_rad * kRad_deg);
   add("#   -> I = %.5f kg m^2, K_d = %.4f N m s/rad", r.inertia_kg_m2, r.damping_Nm_s_per_rad);
@@ -270,6 +392,9 @@ bool write_controller_params(const std::string& path, const SysidConfig& c, cons
   kv("alpha3_rad_per_kPa", r.alpha3_rad_per_kPa, "rad/kPa");
   kv("pressure_pole_per_s", r.pressure_pole_per_s, "1/s (a)");
   kv("pressure_gain_per_s", r.pressure_gain_per_s, "1/s (b)");
+  kv("stiffness_curve.k0_Nm_per_rad", r.stiffness_curve_k0_Nm_per_rad, "N m/rad (K(P_S) = K_0 + K_1 P_S + K_2 P_S^2)");
+  kv("stiffness_curve.k1_Nm_per_rad_per_kPa", r.stiffness_curve_k1_Nm_per_rad_per_kPa, "N m/rad/kPa");
+  kv("stiffness_curve.k2_Nm_per_rad_per_kPa2", r.stiffness_curve_k2_Nm_per_rad_per_kPa2, "N m/rad/kPa^2");
   out << "#\n# Fit residuals and conditions\n" << format_report(c, r);
   if (!out) {
     *error = "write to '" + path + "' failed";

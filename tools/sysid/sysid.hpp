@@ -6,6 +6,12 @@
 //   3. antagonistic angle steps                           -> K_s/I and K_d/I of Eq. 7
 //   4. a known external torque staircase (the lab's weights) at the operating point -> K_s, which fixes
 //      the scale (a step response alone only gives the ratios K_s/I and K_d/I), so I and K_d follow.
+//   5. the same staircase with both bladders at each P_S of a grid -> the stiffness curve K(P_S), a parabola
+//      K = K_0 + K_1 P_S + K_2 P_S^2 (the pneumatic spring is linear in pressure, paper Eq. 15; the cubic spring
+//      and the hysteresis bend it), which the controller
+//      inverts to command a stiffness in N m/rad. K is the local slope d tau / d theta on one branch of the
+//      hysteresis (sim_host/plant/stiffness_staircase.hpp, the staircase the stiffness experiment uses too);
+//      the band between the branches is reported on its own.
 // Only sensor data (pressure sensors, IMU) and the lab's own inputs are used; never the plant's parameters.
 
 #include <string>
@@ -30,6 +36,7 @@ struct SysidConfig {
   double angle_hold_s = 2.5;
   std::vector<double> torque_levels_Nm = {-6.0, -4.0, -2.0, 0.0, 2.0, 4.0, 6.0};
   double torque_hold_s = 2.0;
+  std::vector<double> stiffness_grid_kPa = {20.0, 45.0, 70.0, 95.0, 120.0};  // P_S of the stiffness curve
   double grid_min_kPa = 0.0;                  // steady-state surface grid
   double grid_max_kPa = 137.9;
   double grid_step_kPa = 17.237;              // 2.5 psig
@@ -62,6 +69,12 @@ struct SysidResult {
   PressureFit fill_only{}, vent_only{};       // the asymmetry the paper's single (a, b) ignores
   PlaneFit plane{};
   double stiffness_rms_rad = 0.0;
+  // Stiffness curve (step 5): K(P_S) = K_0 + K_1 P_S + K_2 P_S^2, its points, and the hysteresis band.
+  double stiffness_curve_k0_Nm_per_rad = 0.0;
+  double stiffness_curve_k1_Nm_per_rad_per_kPa = 0.0;
+  double stiffness_curve_k2_Nm_per_rad_per_kPa2 = 0.0;
+  double stiffness_curve_rms_Nm_per_rad = 0.0;
+  std::vector<double> stiffness_curve_kPa, stiffness_curve_Nm_per_rad, hysteresis_band_rad;
   AngleFit angle{};        // Eq. 7 (the paper's structure), reported for comparison
   AngleFit angle_plane{};  // the equilibrium plane, the structure the controller predicts with: gives I, K_d
   HeldOutCheck held_out{};

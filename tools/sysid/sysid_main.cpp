@@ -57,6 +57,7 @@ int main(int argc, char** argv) {
     config.grid_step_kPa = full.grid_step_kPa;
     config.torque_levels_Nm = full.torque_levels_Nm;
     config.angle_steps_kPa = full.angle_steps_kPa;
+    config.stiffness_grid_kPa = full.stiffness_grid_kPa;
   }
   config.pid.kp_per_kPa = kp;
   config.pid.ki_per_kPa_s = ki;

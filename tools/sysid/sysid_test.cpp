@@ -89,12 +89,16 @@ TEST(Sysid, WritesAControllerFileWithEveryJointParamsField) {
   ASSERT_TRUE(write_controller_params(path, config, r, &error)) << error;
   sim::KvMap map;
   ASSERT_TRUE(sim::parse_kv_file(path, &map, &error)) << error;
-  EXPECT_EQ(map.size(), 8u);
+  // The eight JointParams fields and the three coefficients of the identified stiffness curve K(P_S).
+  EXPECT_EQ(map.size(), 11u);
   const std::pair<const char*, double> expected[] = {
       {"inertia_kg_m2", r.inertia_kg_m2},           {"damping_Nm_s_per_rad", r.damping_Nm_s_per_rad},
       {"stiffness_Nm_per_rad", r.stiffness_Nm_per_rad}, {"alpha1_rad", r.alpha1_rad},
       {"alpha2_rad_per_kPa", r.alpha2_rad_per_kPa}, {"alpha3_rad_per_kPa", r.alpha3_rad_per_kPa},
-      {"pressure_pole_per_s", r.pressure_pole_per_s}, {"pressure_gain_per_s", r.pressure_gain_per_s}};
+      {"pressure_pole_per_s", r.pressure_pole_per_s}, {"pressure_gain_per_s", r.pressure_gain_per_s},
+      {"stiffness_curve.k0_Nm_per_rad", r.stiffness_curve_k0_Nm_per_rad},
+      {"stiffness_curve.k1_Nm_per_rad_per_kPa", r.stiffness_curve_k1_Nm_per_rad_per_kPa},
+      {"stiffness_curve.k2_Nm_per_rad_per_kPa2", r.stiffness_curve_k2_Nm_per_rad_per_kPa2}};
   for (const auto& [key, value] : expected) {
     ASSERT_EQ(map.count(key), 1u) << key;
     double parsed = 0.0;

@@ -1,5 +1,7 @@
 #include "softjoint/control/stiffness_targets.hpp"
 
+#include <cmath>
+
 namespace softjoint::control {
 namespace {
 
@@ -34,6 +36,60 @@ StiffnessParamsStatus make_stiffness_target_params(double slope_kPa_per_rad, con
   const StiffnessParamsStatus status = validate(p);
   if (status == StiffnessParamsStatus::kOk) *out = p;
   return status;
+}
+
+const char* to_string(StiffnessCommandStatus status) {
+  switch (status) {
+    case StiffnessCommandStatus::kOk:
+      return "ok";
+    case StiffnessCommandStatus::kNoCurve:
+      return "no identified stiffness curve, or one that does not rise over the P_S range";
+    case StiffnessCommandStatus::kNonFinite:
+      return "the commanded stiffness is NaN or infinite";
+    case StiffnessCommandStatus::kOutOfRange:
+      return "the commanded stiffness needs a P_S outside its configured range";
+  }
+  return "unknown";
+}
+
+namespace {
+double curve_at(const StiffnessCurve& c, double ps) {
+  return c.k0_Nm_per_rad + ps * (c.k1_Nm_per_rad_per_kPa + ps * c.k2_Nm_per_rad_per_kPa2);
+}
+double slope_at(const StiffnessCurve& c, double ps) { return c.k1_Nm_per_rad_per_kPa + 2.0 * c.k2_Nm_per_rad_per_kPa2 * ps; }
+}  // namespace
+
+bool stiffness_range(const StiffnessCurve& curve, const StiffnessLimits& limits, double* k_min_Nm_per_rad,
+                     double* k_max_Nm_per_rad) {
+  if (!std::isfinite(curve.k0_Nm_per_rad) || !std::isfinite(curve.k1_Nm_per_rad_per_kPa) ||
+      !std::isfinite(curve.k2_Nm_per_rad_per_kPa2)) {
+    return false;
+  }
+  // The slope is linear in P_S: positive at both ends means positive throughout, so the curve can be inverted.
+  if (!(slope_at(curve, limits.stiffness_pressure_min_kPa) > 0.0) ||
+      !(slope_at(curve, limits.stiffness_pressure_max_kPa) > 0.0)) {
+    return false;
+  }
+  *k_min_Nm_per_rad = curve_at(curve, limits.stiffness_pressure_min_kPa);
+  *k_max_Nm_per_rad = curve_at(curve, limits.stiffness_pressure_max_kPa);
+  return true;
+}
+
+StiffnessCommandStatus stiffness_pressure_for(const StiffnessCurve& curve, const StiffnessLimits& limits,
+                                              double stiffness_Nm_per_rad, double* stiffness_pressure_kPa) {
+  double k_min = 0.0, k_max = 0.0;
+  if (!stiffness_range(curve, limits, &k_min, &k_max)) return StiffnessCommandStatus::kNoCurve;
+  if (!std::isfinite(stiffness_Nm_per_rad)) return StiffnessCommandStatus::kNonFinite;
+  if (stiffness_Nm_per_rad < k_min || stiffness_Nm_per_rad > k_max) return StiffnessCommandStatus::kOutOfRange;
+  // k2 P^2 + k1 P + k0 - K = 0 on the rising branch, in the form that stays exact as k2 -> 0.
+  const double dk = stiffness_Nm_per_rad - curve.k0_Nm_per_rad;
+  const double disc = curve.k1_Nm_per_rad_per_kPa * curve.k1_Nm_per_rad_per_kPa + 4.0 * curve.k2_Nm_per_rad_per_kPa2 * dk;
+  const double ps = 2.0 * dk / (curve.k1_Nm_per_rad_per_kPa + std::sqrt(disc > 0.0 ? disc : 0.0));
+  // Rounding at the ends of the range must not push P_S outside it.
+  *stiffness_pressure_kPa = ps < limits.stiffness_pressure_min_kPa
+                                ? limits.stiffness_pressure_min_kPa
+                                : (ps > limits.stiffness_pressure_max_kPa ? limits.stiffness_pressure_max_kPa : ps);
+  return StiffnessCommandStatus::kOk;
 }
 
 const char* to_string(StiffnessParamsStatus status) {

@@ -118,7 +118,8 @@ std::uint16_t gyro_update(G7<Scalar>& g, RejectionCounters& rejected, const Join
   H[kJointBias] = Scalar(1);
   const Scalar nu = z - g.x[kJointThetaDot] - g.x[kJointBias];
   const Scalar r = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz * p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / dt;
-  switch (detail::scalar_update(g, H, nu, r, p.gates.innovation_gate_chi2)) {
+  const Scalar gate = p.gyro_innovation_gate_chi2 > Scalar(0) ? p.gyro_innovation_gate_chi2 : p.gates.innovation_gate_chi2;
+  switch (detail::scalar_update(g, H, nu, r, gate)) {
     case detail::UpdateResult::kApplied:
       return kGyroUsed;
     case detail::UpdateResult::kGated:
@@ -246,6 +247,7 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
                            p.unmodelled_accel_time_constant_s,
                            p.initial_accel_bias_sigma_m_per_s2,
                            p.accel_bias_walk_m_per_s2_per_sqrt_s,
+                           p.gyro_innovation_gate_chi2,
                            p.initial_theta_sigma_rad,
                            p.initial_thetadot_sigma_rad_per_s,
                            p.initial_bias_sigma_rad_per_s};

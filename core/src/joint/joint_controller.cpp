@@ -173,6 +173,17 @@ CommandStatus JointController::set_setpoint(float theta_goal_rad, float stiffnes
   return CommandStatus::kAccepted;
 }
 
+CommandStatus JointController::set_setpoint_stiffness(float theta_goal_rad, float stiffness_Nm_per_rad,
+                                                     uint64_t now_us) {
+  double ps_kPa = 0.0;
+  if (control::stiffness_pressure_for(config_.stiffness_curve, config_.stiffness_limits,
+                                      static_cast<double>(stiffness_Nm_per_rad),
+                                      &ps_kPa) != control::StiffnessCommandStatus::kOk) {
+    return CommandStatus::kRefusedOutOfRange;
+  }
+  return set_setpoint(theta_goal_rad, static_cast<float>(ps_kPa), now_us);
+}
+
 CommandStatus JointController::set_direct_pressures(float p_d0_kPa, float p_d1_kPa, uint64_t now_us) {
   const double lo = config_.mpc_limits.pressure_min_kPa;
   const double hi = config_.mpc_limits.pressure_max_kPa;

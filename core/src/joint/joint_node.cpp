@@ -146,6 +146,10 @@ FrameOutcome JointNode::handle_command(const proto::Message& m, uint64_t now_us)
     case MessageKind::kSetpoint:
       return count_command(
           c.set_setpoint(m.setpoint.theta_goal_rad, m.setpoint.stiffness_pressure_kPa, now_us), m.kind);
+    case MessageKind::kSetpointStiffness:
+      return count_command(c.set_setpoint_stiffness(m.setpoint_stiffness.theta_goal_rad,
+                                                    m.setpoint_stiffness.stiffness_Nm_per_rad, now_us),
+                           m.kind);
     case MessageKind::kDirectPressure:
       return count_command(
           c.set_direct_pressures(m.direct_pressure.pressure_d0_kPa, m.direct_pressure.pressure_d1_kPa, now_us),

@@ -40,6 +40,10 @@ constexpr FieldInfo kSetpointFields[] = {
     {"theta_goal_rad", "rad"},
     {"stiffness_pressure_kPa", "kPa"},
 };
+constexpr FieldInfo kSetpointStiffnessFields[] = {
+    {"theta_goal_rad", "rad"},
+    {"stiffness_Nm_per_rad", "N m/rad"},
+};
 constexpr FieldInfo kDirectPressureFields[] = {
     {"pressure_d0_kPa", "kPa"},
     {"pressure_d1_kPa", "kPa"},
@@ -108,6 +112,7 @@ constexpr MessageInfo kInfos[] = {
     {MessageKind::kArmRequest, 0x03, "arm_request", "system", 1, kArmRequestFields, 0x00000000000000FFu},
     {MessageKind::kSetMode, 0x04, "set_mode", "system", 1, kSetModeFields, 0x00000000000000FFu},
     {MessageKind::kSetpoint, 0x05, "setpoint", "system", 2, kSetpointFields, 0xFFFFFFFFFFFFFFFFu},
+    {MessageKind::kSetpointStiffness, 0x0F, "setpoint_stiffness", "system", 2, kSetpointStiffnessFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kDirectPressure, 0x06, "direct_pressure", "system", 2, kDirectPressureFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kTelemetryState, 0x07, "telemetry_state", "system", 4, kTelemetryStateFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kTelemetryControl, 0x08, "telemetry_control", "system", 5, kTelemetryControlFields, 0xFFFFFFFFFFFFFFFFu},
@@ -169,6 +174,12 @@ bool get_field(const Message& message, uint8_t index, double* value) {
       switch (index) {
         case 0: *value = static_cast<double>(message.setpoint.theta_goal_rad); return true;
         case 1: *value = static_cast<double>(message.setpoint.stiffness_pressure_kPa); return true;
+        default: return false;
+      }
+    case MessageKind::kSetpointStiffness:
+      switch (index) {
+        case 0: *value = static_cast<double>(message.setpoint_stiffness.theta_goal_rad); return true;
+        case 1: *value = static_cast<double>(message.setpoint_stiffness.stiffness_Nm_per_rad); return true;
         default: return false;
       }
     case MessageKind::kDirectPressure:
@@ -314,6 +325,12 @@ bool set_field(Message* message, uint8_t index, double value) {
       switch (index) {
         case 0: message->setpoint.theta_goal_rad = to_float(value); return true;
         case 1: message->setpoint.stiffness_pressure_kPa = to_float(value); return true;
+        default: return false;
+      }
+    case MessageKind::kSetpointStiffness:
+      switch (index) {
+        case 0: message->setpoint_stiffness.theta_goal_rad = to_float(value); return true;
+        case 1: message->setpoint_stiffness.stiffness_Nm_per_rad = to_float(value); return true;
         default: return false;
       }
     case MessageKind::kDirectPressure:

@@ -12,6 +12,7 @@ bool is_known_command(uint8_t command) {
     case 0x03:
     case 0x04:
     case 0x05:
+    case 0x0F:
     case 0x06:
     case 0x07:
     case 0x08:
@@ -204,6 +205,46 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Setpoint* out)
     const int64_t raw = detail::sign_extend(detail::get_bits(payload, 32, 32), 32);
     if (raw < 0 || raw > 30000) return DecodeStatus::kOutOfRange;
     value.stiffness_pressure_kPa = detail::raw_to_scaled(raw, 0.01f, 0.0f);
+  }
+  *out = value;
+  return DecodeStatus::kOk;
+}
+
+EncodeStatus encode(uint8_t node, const SetpointStiffness& message, CanFrame* out) {
+  if (out == nullptr) return EncodeStatus::kNullOutput;
+  if (!is_valid_node(node)) return EncodeStatus::kBadNode;
+  uint64_t payload = 0;
+  {
+    int64_t raw = 0;
+    const EncodeStatus s = detail::scale_to_raw(message.theta_goal_rad, -3.1416f, 3.1416f, 10000.0f, 0.0f, -31416, 31416, &raw);
+    if (s != EncodeStatus::kOk) return s;
+    detail::put_bits(&payload, 0, 32, static_cast<uint64_t>(raw));
+  }
+  {
+    int64_t raw = 0;
+    const EncodeStatus s = detail::scale_to_raw(message.stiffness_Nm_per_rad, 0.0f, 1000.0f, 100.0f, 0.0f, 0, 100000, &raw);
+    if (s != EncodeStatus::kOk) return s;
+    detail::put_bits(&payload, 32, 32, static_cast<uint64_t>(raw));
+  }
+  detail::store_frame(make_id(node, SetpointStiffness::kCommand), payload, out);
+  return EncodeStatus::kOk;
+}
+
+DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, SetpointStiffness* out) {
+  if (out == nullptr) return DecodeStatus::kNullOutput;
+  const DecodeStatus header = check_header(frame, SetpointStiffness::kCommand, expected_node);
+  if (header != DecodeStatus::kOk) return header;
+  const uint64_t payload = detail::load_payload(frame);
+  SetpointStiffness value;
+  {
+    const int64_t raw = detail::sign_extend(detail::get_bits(payload, 0, 32), 32);
+    if (raw < -31416 || raw > 31416) return DecodeStatus::kOutOfRange;
+    value.theta_goal_rad = detail::raw_to_scaled(raw, 0.0001f, 0.0f);
+  }
+  {
+    const int64_t raw = detail::sign_extend(detail::get_bits(payload, 32, 32), 32);
+    if (raw < 0 || raw > 100000) return DecodeStatus::kOutOfRange;
+    value.stiffness_Nm_per_rad = detail::raw_to_scaled(raw, 0.01f, 0.0f);
   }
   *out = value;
   return DecodeStatus::kOk;
@@ -752,6 +793,8 @@ EncodeStatus encode(const Message& message, CanFrame* out) {
       return encode(message.node, message.set_mode, out);
     case MessageKind::kSetpoint:
       return encode(message.node, message.setpoint, out);
+    case MessageKind::kSetpointStiffness:
+      return encode(message.node, message.setpoint_stiffness, out);
     case MessageKind::kDirectPressure:
       return encode(message.node, message.direct_pressure, out);
     case MessageKind::kTelemetryState:
@@ -809,6 +852,10 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Message* out) 
     case Setpoint::kCommand:
       status = decode(frame, expected_node, &out->setpoint);
       kind = MessageKind::kSetpoint;
+      break;
+    case SetpointStiffness::kCommand:
+      status = decode(frame, expected_node, &out->setpoint_stiffness);
+      kind = MessageKind::kSetpointStiffness;
       break;
     case DirectPressure::kCommand:
       status = decode(frame, expected_node, &out->direct_pressure);

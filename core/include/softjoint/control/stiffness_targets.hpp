@@ -64,6 +64,35 @@ struct StiffnessLimits {
   double pressure_max_kPa = 137.9;
 };
 
+// The joint's stiffness against the stiffness pressure, K(P_S) = K_0 + K_1 P_S + K_2 P_S^2 (N m/rad), identified by
+// tools/sysid with a torque staircase at each P_S of a grid (the local slope d tau / d theta, hysteresis band
+// excluded). It is the stiffness with the pressures held: what a contact shorter than the offset-free
+// controller's disturbance time constant meets (a sustained torque is a disturbance the loop rejects).
+// The pneumatic spring is linear in pressure (paper Eq. 15); the quadratic term takes the cubic spring and the
+// hysteresis' pressure dependence. The curve must rise over the whole P_S range (it is inverted).
+struct StiffnessCurve {
+  double k0_Nm_per_rad = 0.0;
+  double k1_Nm_per_rad_per_kPa = 0.0;  // 0 with k2 = 0: no curve identified; stiffness commands are refused
+  double k2_Nm_per_rad_per_kPa2 = 0.0;
+};
+
+enum class StiffnessCommandStatus {
+  kOk,
+  kNoCurve,      // no curve, or one that does not rise over the whole P_S range: nothing to invert
+  kNonFinite,    // the commanded stiffness is NaN or infinite
+  kOutOfRange,   // the P_S it needs lies outside [stiffness_pressure_min, stiffness_pressure_max]
+};
+
+const char* to_string(StiffnessCommandStatus status);
+
+// The stiffness range the curve reaches within the P_S limits (N m/rad); false without a curve.
+bool stiffness_range(const StiffnessCurve& curve, const StiffnessLimits& limits, double* k_min_Nm_per_rad,
+                     double* k_max_Nm_per_rad);
+
+// The P_S whose K(P_S) is the commanded stiffness; *stiffness_pressure_kPa is written only on kOk.
+StiffnessCommandStatus stiffness_pressure_for(const StiffnessCurve& curve, const StiffnessLimits& limits,
+                                              double stiffness_Nm_per_rad, double* stiffness_pressure_kPa);
+
 enum class StiffnessParamsStatus {
   kOk,
   kInvalidJointModel,    // model::validate() failed; the default M needs alpha_2, alpha_3 of opposite sign

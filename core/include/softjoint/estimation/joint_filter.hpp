@@ -97,6 +97,11 @@ struct JointFilterParams {
   // The density is a jerk budget: 100 rad/s^2 built up within about 50 ms is 100 / sqrt(0.05) = 450.
   Scalar unmodelled_accel_walk_rad_per_s2_per_sqrt_s = Scalar(300);
   Scalar unmodelled_accel_time_constant_s = Scalar(0.05);
+  // Innovation gate of the gyro alone (chi-square, 1 dof); <= 0 uses gates.innovation_gate_chi2. The gyro is the
+  // filter's motion sensor with the least noise: a large gyro innovation means the model's prediction is off
+  // (a torque impulse drives thetaddot far beyond what a_u can follow within a few ms), which is exactly when the
+  // gyro must be believed; refusing it then lets the estimate coast away on the wrong model.
+  Scalar gyro_innovation_gate_chi2 = Scalar(0);
   // Accelerometer bias: prior spread per axis and random walk. 0.2 m/s^2 is PLANT.md's 20 mg.
   Scalar initial_accel_bias_sigma_m_per_s2 = Scalar(0.2);
   Scalar accel_bias_walk_m_per_s2_per_sqrt_s = Scalar(1e-4);

@@ -43,6 +43,7 @@ struct ControllerConfig {
   // equilibrium-plane structure for both the filter and the MPC; off, d is still estimated but not used.
   bool offset_free = true;
   control::StiffnessLimits stiffness_limits;
+  control::StiffnessCurve stiffness_curve;          // K(P_S) for stiffness commands in N m/rad (tools/sysid)
   bool explicit_stiffness_slope = false;            // false: M from the model's plane (stiffness_targets.hpp)
   double stiffness_slope_kPa_per_rad = 0.0;         // M when explicit
   SupervisorParams supervisor;

@@ -109,6 +109,9 @@ class JointController {
   CommandStatus set_mode(uint8_t mode, uint64_t now_us);
   // theta_goal within the MPC's angle limits, P_S within the stiffness range; refused otherwise.
   CommandStatus set_setpoint(float theta_goal_rad, float stiffness_pressure_kPa, uint64_t now_us);
+  // The same with the stiffness in N m/rad, mapped to P_S through the identified K(P_S) curve; refused if there
+  // is no curve or the stiffness is outside what the P_S range reaches.
+  CommandStatus set_setpoint_stiffness(float theta_goal_rad, float stiffness_Nm_per_rad, uint64_t now_us);
   // For kDirectPressure: both within [P_min, P_max]; refused otherwise.
   CommandStatus set_direct_pressures(float p_d0_kPa, float p_d1_kPa, uint64_t now_us);
   void emergency_stop();

@@ -89,6 +89,7 @@ enum class MessageKind : uint8_t {
   kArmRequest,
   kSetMode,
   kSetpoint,
+  kSetpointStiffness,
   kDirectPressure,
   kTelemetryState,
   kTelemetryControl,
@@ -103,7 +104,7 @@ enum class MessageKind : uint8_t {
   kImuGyro,
   kLockstepTick,
 };
-inline constexpr uint8_t kMessageKindCount = 19;  // including kNone
+inline constexpr uint8_t kMessageKindCount = 20;  // including kNone
 
 // Joint alive, state and latched errors, every 100 ms. Bus system, sent by joint, every 100 ms.
 struct Heartbeat {
@@ -142,6 +143,14 @@ struct Setpoint {
   static constexpr MessageKind kKind = MessageKind::kSetpoint;
   float theta_goal_rad = 0.0f;  // [rad], -3.1416..3.1416, resolution 0.0001
   float stiffness_pressure_kPa = 0.0f;  // [kPa], 0..300, resolution 0.01
+};
+
+// Goal angle and a stiffness in N m/rad for the mpc mode, mapped to P_S through the K(P_S) curve that tools/sysid identifies (refused without a curve or outside the range P_S reaches). The stiffness with the pressures held: contacts shorter than the disturbance estimate's time constant meet it; a sustained torque is rejected by the offset-free loop. Bus system, sent by operator.
+struct SetpointStiffness {
+  static constexpr uint8_t kCommand = 0x0F;
+  static constexpr MessageKind kKind = MessageKind::kSetpointStiffness;
+  float theta_goal_rad = 0.0f;  // [rad], -3.1416..3.1416, resolution 0.0001
+  float stiffness_Nm_per_rad = 0.0f;  // [N m/rad], 0..1000, resolution 0.01
 };
 
 // Desired bladder pressures P_D0, P_D1 for the direct_pressure mode. Bus system, sent by operator.
@@ -266,6 +275,8 @@ EncodeStatus encode(uint8_t node, const SetMode& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, SetMode* out);
 EncodeStatus encode(uint8_t node, const Setpoint& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Setpoint* out);
+EncodeStatus encode(uint8_t node, const SetpointStiffness& message, CanFrame* out);
+DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, SetpointStiffness* out);
 EncodeStatus encode(uint8_t node, const DirectPressure& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, DirectPressure* out);
 EncodeStatus encode(uint8_t node, const TelemetryState& message, CanFrame* out);
@@ -302,6 +313,7 @@ struct Message {
   ArmRequest arm_request;
   SetMode set_mode;
   Setpoint setpoint;
+  SetpointStiffness setpoint_stiffness;
   DirectPressure direct_pressure;
   TelemetryState telemetry_state;
   TelemetryControl telemetry_control;
