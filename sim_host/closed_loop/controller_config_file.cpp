@@ -103,6 +103,7 @@ const std::vector<Field>& fields() {
       SJ_F("filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s", filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
            "rad/s^2/sqrt(s)"),
       SJ_F("filter.unmodelled_accel_time_constant_s", filter.unmodelled_accel_time_constant_s, "s"),
+      SJ_F("filter.angle_walk_rad_per_sqrt_s", filter.angle_walk_rad_per_sqrt_s, "rad/sqrt(s)"),
       SJ_F("filter.gyro_innovation_gate_chi2", filter.gyro_innovation_gate_chi2, "1"),
       SJ_F("filter.initial_accel_bias_sigma_m_per_s2", filter.initial_accel_bias_sigma_m_per_s2, "m/s^2"),
       SJ_F("filter.accel_bias_walk_m_per_s2_per_sqrt_s", filter.accel_bias_walk_m_per_s2_per_sqrt_s,

@@ -85,7 +85,8 @@ void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar 
   const Scalar qu = p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s * p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s;
   const Scalar qf = p.accel_bias_walk_m_per_s2_per_sqrt_s * p.accel_bias_walk_m_per_s2_per_sqrt_s;
   Scalar Q[kJointStates][kJointStates] = {};
-  Q[kJointTheta][kJointTheta] = qa * dt * dt * dt / Scalar(3);
+  Q[kJointTheta][kJointTheta] =
+      qa * dt * dt * dt / Scalar(3) + p.angle_walk_rad_per_sqrt_s * p.angle_walk_rad_per_sqrt_s * dt;
   Q[kJointTheta][kJointThetaDot] = Q[kJointThetaDot][kJointTheta] = qa * h2;
   Q[kJointThetaDot][kJointThetaDot] = qa * dt;
   Q[kJointBias][kJointBias] = qb * dt;
@@ -248,6 +249,7 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
                            p.initial_accel_bias_sigma_m_per_s2,
                            p.accel_bias_walk_m_per_s2_per_sqrt_s,
                            p.gyro_innovation_gate_chi2,
+                           p.angle_walk_rad_per_sqrt_s,
                            p.initial_theta_sigma_rad,
                            p.initial_thetadot_sigma_rad_per_s,
                            p.initial_bias_sigma_rad_per_s};
@@ -256,7 +258,8 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
   }
   if (p.accel_process_noise_rad_per_s2_per_sqrt_Hz < Scalar(0) || p.unmodelled_accel_rad_per_s2 < Scalar(0) ||
       p.unmodelled_accel_fraction < Scalar(0) || p.disturbance_walk_rad_per_sqrt_s < Scalar(0) ||
-      p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s < Scalar(0) || p.accel_bias_walk_m_per_s2_per_sqrt_s < Scalar(0)) {
+      p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s < Scalar(0) || p.accel_bias_walk_m_per_s2_per_sqrt_s < Scalar(0) ||
+      p.angle_walk_rad_per_sqrt_s < Scalar(0)) {
     return FilterParamsStatus::kNegativeProcessNoise;
   }
   if (p.lever_arm_m < Scalar(0)) return FilterParamsStatus::kNegativeLeverArm;

@@ -97,6 +97,11 @@ struct JointFilterParams {
   // The density is a jerk budget: 100 rad/s^2 built up within about 50 ms is 100 / sqrt(0.05) = 450.
   Scalar unmodelled_accel_walk_rad_per_s2_per_sqrt_s = Scalar(300);
   Scalar unmodelled_accel_time_constant_s = Scalar(0.05);
+  // Random walk of the angle itself (rad/sqrt(s)): kinematic errors the gyro integration carries (scale factor,
+  // quantisation). With the model in the accelerometer's prediction the accelerometer sees theta - d about 14
+  // times more strongly than theta alone, so without this the estimate corrects a pure angle error only over
+  // many seconds; 0 leaves it out.
+  Scalar angle_walk_rad_per_sqrt_s = Scalar(0);
   // Innovation gate of the gyro alone (chi-square, 1 dof); <= 0 uses gates.innovation_gate_chi2. The gyro is the
   // filter's motion sensor with the least noise: a large gyro innovation means the model's prediction is off
   // (a torque impulse drives thetaddot far beyond what a_u can follow within a few ms), which is exactly when the
