@@ -52,6 +52,7 @@ const std::vector<Field>& fields() {
       SJ_E("discretization", Kind::kDiscretization, "tustin|zoh"),
       SJ_E("filter_model", Kind::kFilterModel, "constant_velocity|paper_torque|equilibrium_plane"),
       SJ_B("offset_free", offset_free),
+      SJ_B("unity_pressure_gain", unity_pressure_gain),
       // MPC cost (mpc_types.hpp).
       SJ_D("mpc_weight.angle_per_rad2", mpc_weights.angle_per_rad2, "1/rad^2", false),
       SJ_D("mpc_weight.velocity_per_rad2_s2", mpc_weights.velocity_per_rad2_s2, "s^2/rad^2", false),

@@ -76,7 +76,11 @@ ConfigError JointController::configure(const ControllerConfig& c) {
     return ConfigError::kTiming;
   }
   if (!limits_within_firmware(c)) return ConfigError::kLimits;
-  const model::ContinuousModel continuous = model::continuous_model(c.joint, c.mpc_model);
+  // The pressure loops integrate: whatever the plant, P settles on P_D. An identified b != a would have the
+  // MPC predict P = (b/a) P_D at rest and leave an angle offset of (b/a - 1) of the plane angle.
+  model::JointParams mpc_joint = c.joint;
+  if (c.unity_pressure_gain) mpc_joint.pressure_gain_per_s = mpc_joint.pressure_pole_per_s;
+  const model::ContinuousModel continuous = model::continuous_model(mpc_joint, c.mpc_model);
   model::DiscreteModel<double> discrete{};
   const double mpc_dt_s = static_cast<double>(c.inner_period_s) * c.mpc_period_ticks;
   if (model::discretize(continuous, mpc_dt_s, c.discretization, &discrete) != model::DiscretizeStatus::kOk) {

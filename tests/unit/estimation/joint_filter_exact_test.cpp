@@ -1,4 +1,4 @@
-// The 3-state filter's arithmetic, parameter checks and refusal of bad data, on hand-computed numbers.
+// The joint filter's arithmetic, parameter checks and refusal of bad data, on hand-computed numbers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -29,6 +29,15 @@ JointFilterParams<double> paper_params() {
   p.initial_theta_sigma_rad = 0.1;
   p.initial_thetadot_sigma_rad_per_s = 0.2;
   p.initial_bias_sigma_rad_per_s = 0.05;
+  // The disturbance d enters where theta does with the opposite sign (the equilibrium plane's a_d = -a_theta);
+  // a_u's walk is chosen so its stationary variance is round: 20^2 * 0.05 / 2 = 10 (rad/s^2)^2.
+  p.accel_from_disturbance_per_s2 = 4.0;
+  p.initial_disturbance_sigma_rad = 0.1;
+  p.disturbance_walk_rad_per_sqrt_s = 0.02;
+  p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s = 20.0;
+  p.unmodelled_accel_time_constant_s = 0.05;
+  p.initial_accel_bias_sigma_m_per_s2 = 0.2;
+  p.accel_bias_walk_m_per_s2_per_sqrt_s = 1e-4;
   return p;
 }
 
@@ -65,9 +74,32 @@ TEST(JointFilterParams, EachBadValueIsNamed) {
   check([](P& p) { p.gates.innovation_gate_chi2 = 0.5; }, FilterParamsStatus::kGateTooSmall);
   check([](P& p) { p.gates.max_step_s = 0.0; }, FilterParamsStatus::kNonPositiveMaxStep);
   check([](P& p) { p.initial_bias_sigma_rad_per_s = 0.0; }, FilterParamsStatus::kNonPositiveInitialSigma);
-  // rho = sqrt(4) + 2 = 4 1/s: 0.125 s is exactly the limit, a little more is refused.
-  check([](P& p) { p.gates.max_step_s = 0.125; }, FilterParamsStatus::kOk);
-  check([](P& p) { p.gates.max_step_s = 0.13; }, FilterParamsStatus::kStepTooLongForModel);
+  check([](P& p) { p.initial_disturbance_sigma_rad = 0.0; }, FilterParamsStatus::kNonPositiveInitialSigma);
+  check([](P& p) { p.initial_accel_bias_sigma_m_per_s2 = 0.0; }, FilterParamsStatus::kNonPositiveInitialSigma);
+  check([](P& p) { p.accel_from_disturbance_per_s2 = kNaN; }, FilterParamsStatus::kNonFinite);
+  check([](P& p) { p.unmodelled_accel_time_constant_s = kNaN; }, FilterParamsStatus::kNonFinite);
+  check([](P& p) { p.disturbance_walk_rad_per_sqrt_s = -1e-3; }, FilterParamsStatus::kNegativeProcessNoise);
+  check([](P& p) { p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s = -1.0; },
+        FilterParamsStatus::kNegativeProcessNoise);
+  check([](P& p) { p.accel_bias_walk_m_per_s2_per_sqrt_s = -1e-6; }, FilterParamsStatus::kNegativeProcessNoise);
+  // rho = sqrt(4) + 2 = 4 1/s: 0.125 s is exactly the limit, a little more is refused (a_u's time constant is
+  // raised to 2 * 0.125 s so that it does not refuse first).
+  check(
+      [](P& p) {
+        p.gates.max_step_s = 0.125;
+        p.unmodelled_accel_time_constant_s = 0.25;
+      },
+      FilterParamsStatus::kOk);
+  check(
+      [](P& p) {
+        p.gates.max_step_s = 0.13;
+        p.unmodelled_accel_time_constant_s = 0.26;
+      },
+      FilterParamsStatus::kStepTooLongForModel);
+  // a_u decays by 1 - dt / tau_u per step: tau_u below twice the longest step is refused.
+  check([](P& p) { p.unmodelled_accel_time_constant_s = 2.0 * p.gates.max_step_s; }, FilterParamsStatus::kOk);
+  check([](P& p) { p.unmodelled_accel_time_constant_s = 1.9 * p.gates.max_step_s; },
+        FilterParamsStatus::kStepTooLongForModel);
 }
 
 TEST(JointFilterParams, ReasonsAreReadable) {
@@ -86,8 +118,31 @@ TEST(JointFilter, ResetUsesInitialSigmas) {
   EXPECT_DOUBLE_EQ(s.P(0, 0), 0.01);
   EXPECT_DOUBLE_EQ(s.P(1, 1), 0.04);
   EXPECT_DOUBLE_EQ(s.P(2, 2), 0.0025);
-  EXPECT_DOUBLE_EQ(s.P(0, 1), 0.0);
+  EXPECT_EQ(s.x(kJointDisturbance), 0.0);
+  EXPECT_EQ(s.x(kJointUnmodelledAccel), 0.0);
+  EXPECT_EQ(s.x(kJointAccelBiasX), 0.0);
+  EXPECT_EQ(s.x(kJointAccelBiasY), 0.0);
+  EXPECT_DOUBLE_EQ(s.P(kJointDisturbance, kJointDisturbance), 0.01);
+  EXPECT_DOUBLE_EQ(s.P(kJointUnmodelledAccel, kJointUnmodelledAccel), 10.0);  // stationary: q_u^2 tau_u / 2
+  EXPECT_DOUBLE_EQ(s.P(kJointAccelBiasX, kJointAccelBiasX), 0.04);
+  EXPECT_DOUBLE_EQ(s.P(kJointAccelBiasY, kJointAccelBiasY), 0.04);
+  // Diagonal: every off-diagonal entry is zero.
+  for (int i = 0; i < kJointStates; ++i) {
+    for (int j = 0; j < kJointStates; ++j) {
+      if (i != j) {
+        EXPECT_EQ(s.P(i, j), 0.0) << i << j;
+      }
+    }
+  }
   EXPECT_EQ(s.rejected.bad_step, 0u);
+}
+
+TEST(JointFilter, WithoutADisturbanceModelDIsAKnownZero) {
+  JointFilterParams<double> p = paper_params();
+  p.accel_from_disturbance_per_s2 = 0.0;
+  const auto s = joint_filter_reset(p, 0.1);
+  // Not the prior 0.1^2: a tiny variance that only keeps P definite for the health check.
+  EXPECT_DOUBLE_EQ(s.P(kJointDisturbance, kJointDisturbance), 1e-12);
 }
 
 // One prediction over dt = 0.01 s with a_theta = -4, a_thetadot = -2, drive = 1, from x = [0.1, 0.5, 0.02]:
@@ -96,7 +151,9 @@ TEST(JointFilter, ResetUsesInitialSigmas) {
 //   G  = [h^2/2, h - 2 h^2/2] = [0.00005, 0.0099]
 //   theta    = 0.9998 * 0.1 + 0.0099 * 0.5 + 0.00005 = 0.10498
 //   thetadot = -0.0396 * 0.1 + 0.98 * 0.5 + 0.0099  = 0.49594
-//   P = F diag(0.01, 0.04, 0.0025) F' + Q, q = 0.25, Q2 = q [[h^3/3, h^2/2], [h^2/2, h]], Q_bb = 1e-6 h
+//   P = F diag(0.01, 0.04, 0.0025, 0.01, 10, 0.04, 0.04) F' + Q, q = 0.25, Q2 = q [[h^3/3, h^2/2], [h^2/2, h]],
+//   Q_bb = 1e-6 h, Q_dd = 0.02^2 h, Q_uu = 20^2 h, Q_ff = 1e-8 h; the columns of d and a_u in F are a_d G and G,
+//   a_u decays by 1 - h / 0.05 = 0.8.
 TEST(JointFilter, PredictMatchesHandComputation) {
   const auto params = paper_params();
   auto s = joint_filter_reset(params, 0.1, 0.5, 0.02);
@@ -108,37 +165,83 @@ TEST(JointFilter, PredictMatchesHandComputation) {
   EXPECT_NEAR(s.x(kJointThetaDot), 0.49594, 1e-15);
   EXPECT_DOUBLE_EQ(s.x(kJointBias), 0.02);
   const double q = 0.25, h = 0.01;
-  EXPECT_NEAR(s.P(0, 0), 0.9998 * 0.9998 * 0.01 + 0.0099 * 0.0099 * 0.04 + q * h * h * h / 3.0, 1e-16);
-  EXPECT_NEAR(s.P(0, 1), 0.9998 * -0.0396 * 0.01 + 0.0099 * 0.98 * 0.04 + q * h * h / 2.0, 1e-16);
-  EXPECT_NEAR(s.P(1, 1), 0.0396 * 0.0396 * 0.01 + 0.98 * 0.98 * 0.04 + q * h, 1e-16);
+  const double g0 = 0.00005, g1 = 0.0099, ad = 4.0, pdd = 0.01, puu = 10.0;
+  EXPECT_NEAR(s.P(0, 0),
+              0.9998 * 0.9998 * 0.01 + 0.0099 * 0.0099 * 0.04 + ad * g0 * ad * g0 * pdd + g0 * g0 * puu +
+                  q * h * h * h / 3.0,
+              1e-16);
+  EXPECT_NEAR(s.P(0, 1),
+              0.9998 * -0.0396 * 0.01 + 0.0099 * 0.98 * 0.04 + ad * g0 * ad * g1 * pdd + g0 * g1 * puu +
+                  q * h * h / 2.0,
+              1e-16);
+  EXPECT_NEAR(s.P(1, 1),
+              0.0396 * 0.0396 * 0.01 + 0.98 * 0.98 * 0.04 + ad * g1 * ad * g1 * pdd + g1 * g1 * puu + q * h, 1e-15);
   EXPECT_NEAR(s.P(2, 2), 0.0025 + 1e-6 * h, 1e-16);
   EXPECT_EQ(s.P(0, 2), 0.0);
   EXPECT_EQ(s.P(1, 0), s.P(0, 1));
+  // d is a random walk that the angle and rate now depend on; a_u decays and is walked.
+  EXPECT_NEAR(s.P(kJointDisturbance, kJointDisturbance), pdd + 0.02 * 0.02 * h, 1e-16);
+  EXPECT_NEAR(s.P(kJointTheta, kJointDisturbance), ad * g0 * pdd, 1e-16);
+  EXPECT_NEAR(s.P(kJointThetaDot, kJointDisturbance), ad * g1 * pdd, 1e-16);
+  EXPECT_NEAR(s.P(kJointUnmodelledAccel, kJointUnmodelledAccel), 0.8 * 0.8 * puu + 400.0 * h, 1e-13);
+  EXPECT_NEAR(s.P(kJointThetaDot, kJointUnmodelledAccel), g1 * 0.8 * puu, 1e-15);
+  EXPECT_EQ(s.P(kJointDisturbance, kJointUnmodelledAccel), 0.0);
+  EXPECT_NEAR(s.P(kJointAccelBiasX, kJointAccelBiasX), 0.04 + 1e-8 * h, 1e-16);
+  EXPECT_EQ(s.P(kJointTheta, kJointAccelBiasX), 0.0);
+}
+
+// The disturbances act like the drive: from d = 0.05 rad and a_u = 0.3 rad/s^2 the forcing is
+// 1 + 4 * 0.05 + 0.3 = 1.5 rad/s^2:
+//   theta    = 0.9998 * 0.1 + 0.0099 * 0.5 + 0.00005 * 1.5 = 0.105005
+//   thetadot = -0.0396 * 0.1 + 0.98 * 0.5 + 0.0099 * 1.5  = 0.50089
+//   a_u      = 0.3 * 0.8 = 0.24, d unchanged.
+TEST(JointFilter, DisturbancesEnterThePredictionLikeTheDrive) {
+  const auto params = paper_params();
+  auto s = joint_filter_reset(params, 0.1, 0.5, 0.02);
+  s.x(kJointDisturbance) = 0.05;
+  s.x(kJointUnmodelledAccel) = 0.3;
+  ASSERT_TRUE(joint_filter_predict(s, params, 1.0, 0.01));
+  EXPECT_NEAR(s.x(kJointTheta), 0.105005, 1e-15);
+  EXPECT_NEAR(s.x(kJointThetaDot), 0.50089, 1e-15);
+  EXPECT_NEAR(s.x(kJointUnmodelledAccel), 0.24, 1e-15);
+  EXPECT_EQ(s.x(kJointDisturbance), 0.05);
+  EXPECT_EQ(s.x(kJointBias), 0.02);
 }
 
 // Reference EKF update in the textbook form x + K nu, P - K S K' (the filter uses Joseph's form, equal in
 // exact arithmetic), on plain arrays.
+constexpr int N = kJointStates;
 struct Ref {
-  double x[3];
-  double P[3][3];
-  void update(const double H[3], double nu, double r) {
-    double PH[3];
-    for (int i = 0; i < 3; ++i) PH[i] = P[i][0] * H[0] + P[i][1] * H[1] + P[i][2] * H[2];
-    const double S = H[0] * PH[0] + H[1] * PH[1] + H[2] * PH[2] + r;
-    double K[3];
-    for (int i = 0; i < 3; ++i) K[i] = PH[i] / S;
-    for (int i = 0; i < 3; ++i) x[i] += K[i] * nu;
-    for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) P[i][j] -= K[i] * S * K[j];
+  double x[N];
+  double P[N][N];
+  void update(const double H[N], double nu, double r) {
+    double PH[N];
+    double S = r;
+    for (int i = 0; i < N; ++i) {
+      PH[i] = 0.0;
+      for (int j = 0; j < N; ++j) PH[i] += P[i][j] * H[j];
+      S += H[i] * PH[i];
+    }
+    double K[N];
+    for (int i = 0; i < N; ++i) K[i] = PH[i] / S;
+    for (int i = 0; i < N; ++i) x[i] += K[i] * nu;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) P[i][j] -= K[i] * S * K[j];
   }
 };
 
-// The accelerometer's angle as physics predicts it for a state (independent of the filter's algebra).
-double predicted_accel_angle(const JointFilterParams<double>& p, const double x[3], double drive) {
+// The model's link acceleration at a state: the A row, the disturbance d, the unmodelled a_u and the drive.
+double model_accel(const JointFilterParams<double>& p, const double x[N], double drive) {
+  return p.accel_from_theta_per_s2 * x[kJointTheta] + p.accel_from_thetadot_per_s * x[kJointThetaDot] +
+         p.accel_from_disturbance_per_s2 * x[kJointDisturbance] + x[kJointUnmodelledAccel] + drive;
+}
+
+// The accelerometer's angle as physics predicts it for a state (independent of the filter's algebra): gravity,
+// the link's tangential and centripetal acceleration at the lever arm, and the sensor's own bias.
+double predicted_accel_angle(const JointFilterParams<double>& p, const double x[N], double drive) {
   const double g = p.gates.gravity_m_per_s2, r = p.lever_arm_m;
-  const double accel = p.accel_from_theta_per_s2 * x[0] + p.accel_from_thetadot_per_s * x[1] + drive;
-  const double fx = -g * std::sin(x[0]) + r * accel;
-  const double fy = g * std::cos(x[0]) - r * x[1] * x[1];
+  const double fx = -g * std::sin(x[kJointTheta]) + r * model_accel(p, x, drive) + x[kJointAccelBiasX];
+  const double fy = g * std::cos(x[kJointTheta]) - r * x[kJointThetaDot] * x[kJointThetaDot] + x[kJointAccelBiasY];
   return std::atan2(-fx, fy);
 }
 
@@ -146,6 +249,11 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
   const auto params = paper_params();
   const double dt = 0.01, drive = 1.0;
   auto s = joint_filter_reset(params, 0.1, 0.5, 0.02);
+  // Every state away from zero, so that each column of the accelerometer's Jacobian is exercised.
+  s.x(kJointDisturbance) = 0.03;
+  s.x(kJointUnmodelledAccel) = -0.4;
+  s.x(kJointAccelBiasX) = 0.05;
+  s.x(kJointAccelBiasY) = -0.08;
   auto predicted = s;
   ASSERT_TRUE(joint_filter_predict(predicted, params, drive, dt));
 
@@ -162,27 +270,32 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
   EXPECT_EQ(out.flags, kGyroUsed | kAccelUsed);
 
   Ref ref;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < N; ++i) {
     ref.x[i] = predicted.x(i);
-    for (int j = 0; j < 3; ++j) ref.P[i][j] = predicted.P(i, j);
+    for (int j = 0; j < N; ++j) ref.P[i][j] = predicted.P(i, j);
   }
   // Gyro: z = thetadot + bias, variance N^2 / dt.
-  const double h_gyro[3] = {0.0, 1.0, 1.0};
-  ref.update(h_gyro, static_cast<double>(0.56f) - ref.x[1] - ref.x[2], 0.01 * 0.01 / dt);
+  double h_gyro[N] = {};
+  h_gyro[kJointThetaDot] = 1.0;
+  h_gyro[kJointBias] = 1.0;
+  ref.update(h_gyro, static_cast<double>(0.56f) - ref.x[kJointThetaDot] - ref.x[kJointBias], 0.01 * 0.01 / dt);
   // Accelerometer: Jacobian by central differences of the physical prediction.
-  double h_acc[3];
-  for (int i = 0; i < 3; ++i) {
-    double xp[3] = {ref.x[0], ref.x[1], ref.x[2]}, xm[3] = {ref.x[0], ref.x[1], ref.x[2]};
+  double h_acc[N];
+  for (int i = 0; i < N; ++i) {
+    double xp[N], xm[N];
+    for (int j = 0; j < N; ++j) xp[j] = xm[j] = ref.x[j];
     xp[i] += 1e-6;
     xm[i] -= 1e-6;
     h_acc[i] = (predicted_accel_angle(params, xp, drive) - predicted_accel_angle(params, xm, drive)) / 2e-6;
   }
   const double g = params.gates.gravity_m_per_s2, r = 0.3;
-  const double accel = -4.0 * ref.x[0] - 2.0 * ref.x[1] + drive;
-  const double fx = -g * std::sin(ref.x[0]) + r * accel,
-               fy = g * std::cos(ref.x[0]) - r * ref.x[1] * ref.x[1];
-  const double f2 = fx * fx + fy * fy;
-  const double terms = std::fabs(-4.0 * ref.x[0] + drive) + std::fabs(-2.0 * ref.x[1]);
+  // The variance uses the predicted specific force without the bias (gravity and the link's acceleration).
+  const double accel = model_accel(params, ref.x, drive);
+  const double u = g * std::sin(ref.x[0]) - r * accel - ref.x[kJointAccelBiasX];
+  const double v = g * std::cos(ref.x[0]) - r * ref.x[1] * ref.x[1] + ref.x[kJointAccelBiasY];
+  const double f2 = u * u + v * v, fy = v;
+  // The fraction scales the model's terms: everything but the damping term, and the damping term.
+  const double terms = std::fabs(accel + 2.0 * ref.x[1]) + std::fabs(-2.0 * ref.x[1]);
   const double sigma_e2 = 0.3 * 0.3 + 0.1 * terms * 0.1 * terms;
   const double r_acc = 0.02 * 0.02 / dt / f2 + (r * fy / f2) * (r * fy / f2) * sigma_e2;
   ref.update(h_acc,
@@ -190,11 +303,15 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
                  predicted_accel_angle(params, ref.x, drive),
              r_acc);
 
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < N; ++i) {
     EXPECT_NEAR(s.x(i), ref.x[i], 1e-9) << i;
-    for (int j = 0; j < 3; ++j)
+    for (int j = 0; j < N; ++j)
       EXPECT_NEAR(s.P(i, j), ref.P[i][j], 1e-12 + 1e-7 * std::fabs(ref.P[i][j])) << i << j;
   }
+  EXPECT_DOUBLE_EQ(out.disturbance_rad, s.x(kJointDisturbance));
+  EXPECT_DOUBLE_EQ(out.unmodelled_accel_rad_per_s2, s.x(kJointUnmodelledAccel));
+  EXPECT_DOUBLE_EQ(out.accel_bias_x_m_per_s2, s.x(kJointAccelBiasX));
+  EXPECT_DOUBLE_EQ(out.accel_bias_y_m_per_s2, s.x(kJointAccelBiasY));
   EXPECT_DOUBLE_EQ(out.theta_rad, s.x(kJointTheta));
   EXPECT_DOUBLE_EQ(out.thetadot_rad_per_s, s.x(kJointThetaDot));
   EXPECT_DOUBLE_EQ(out.gyro_bias_rad_per_s, s.x(kJointBias));
@@ -205,9 +322,9 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
 
 // A step whose sample is refused leaves exactly the prediction.
 void expect_equal_states(const JointFilterState<double>& a, const JointFilterState<double>& b) {
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < kJointStates; ++i) {
     EXPECT_EQ(a.x(i), b.x(i)) << i;
-    for (int j = 0; j < 3; ++j) EXPECT_EQ(a.P(i, j), b.P(i, j)) << i << j;
+    for (int j = 0; j < kJointStates; ++j) EXPECT_EQ(a.P(i, j), b.P(i, j)) << i << j;
   }
 }
 
@@ -271,12 +388,19 @@ TEST(JointFilterRejection, ImplausibleSamplesAreCountedAndLeaveThePrediction) {
   EXPECT_EQ(s.rejected.accel_norm_out_of_range, 1u);
 
   // Plausible in range but far outside the innovation gate: a 2 rad/s gyro jump and a 20 deg angle jump at
-  // |f| = g.
-  auto s2 = s0;
+  // |f| = g. The unmodelled acceleration a_u widens the accelerometer's gate by its variance (r / g)^2 P_uu:
+  // with the default walk (300 rad/s^2/sqrt(s)) a jump of 40 deg still passes (measured; 80 deg is refused),
+  // so the gate is checked on a filter with a small walk, where 10 deg is already refused.
+  JointFilterParams<double> tight = params;
+  tight.unmodelled_accel_walk_rad_per_s2_per_sqrt_s = 1.0;
+  const auto t0 = settled(tight);
+  auto expected_tight = t0;
+  ASSERT_TRUE(joint_filter_predict(expected_tight, tight, 0.0, 0.001));
+  auto s2 = t0;
   JointFilterInput<double> jump = at_rest(0.2 + 20.0 * synth::kDeg);
   jump.imu.gyro_z_rad_per_s = 2.0f;
-  EXPECT_EQ(joint_filter_step(s2, params, jump, 0.001).flags, kGyroGated | kAccelGated);
-  expect_equal_states(s2, expected);
+  EXPECT_EQ(joint_filter_step(s2, tight, jump, 0.001).flags, kGyroGated | kAccelGated);
+  expect_equal_states(s2, expected_tight);
   EXPECT_EQ(s2.rejected.gyro_gated, 1u);
   EXPECT_EQ(s2.rejected.accel_gated, 1u);
 }
@@ -331,6 +455,13 @@ TEST(JointFilter, FloatMatchesDoubleOnOneStep) {
   pf.initial_theta_sigma_rad = 0.1f;
   pf.initial_thetadot_sigma_rad_per_s = 0.2f;
   pf.initial_bias_sigma_rad_per_s = 0.05f;
+  pf.accel_from_disturbance_per_s2 = 4.0f;
+  pf.initial_disturbance_sigma_rad = 0.1f;
+  pf.disturbance_walk_rad_per_sqrt_s = 0.02f;
+  pf.unmodelled_accel_walk_rad_per_s2_per_sqrt_s = 20.0f;
+  pf.unmodelled_accel_time_constant_s = 0.05f;
+  pf.initial_accel_bias_sigma_m_per_s2 = 0.2f;
+  pf.accel_bias_walk_m_per_s2_per_sqrt_s = 1e-4f;
   ASSERT_EQ(validate(pf), FilterParamsStatus::kOk);
   auto sd = joint_filter_reset(pd, 0.1, 0.5, 0.02);
   auto sf = joint_filter_reset(pf, 0.1f, 0.5f, 0.02f);
@@ -343,7 +474,7 @@ TEST(JointFilter, FloatMatchesDoubleOnOneStep) {
   const auto od = joint_filter_step(sd, pd, in, 0.01);
   const auto of = joint_filter_step(sf, pf, inf, 0.01f);
   EXPECT_EQ(od.flags, of.flags);
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(static_cast<double>(sf.x(i)), sd.x(i), 1e-6) << i;
+  for (int i = 0; i < kJointStates; ++i) EXPECT_NEAR(static_cast<double>(sf.x(i)), sd.x(i), 1e-6) << i;
   EXPECT_NEAR(static_cast<double>(sf.P(0, 0)), sd.P(0, 0), 1e-6 * sd.P(0, 0) * 10.0);
 }
 

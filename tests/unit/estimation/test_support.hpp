@@ -45,5 +45,6 @@ inline ErrorStats error_stats(const std::vector<double>& e, std::size_t from) {
 inline constexpr int kMonteCarloRuns = 50;
 inline constexpr double kAnees2Low = 1.4844, kAnees2High = 2.5912;  // d = 2
 inline constexpr double kAnees3Low = 2.3597, kAnees3High = 3.7160;  // d = 3
+inline constexpr double kAnees7Low = 6.0013, kAnees7High = 8.0745;  // d = 7 (the joint filter's full state)
 
 }  // namespace softjoint::estimation::synth

@@ -42,6 +42,9 @@ struct ControllerConfig {
   // Offset-free control: the MPC removes the filter's disturbance estimate d (joint_filter.hpp). Needs the
   // equilibrium-plane structure for both the filter and the MPC; off, d is still estimated but not used.
   bool offset_free = true;
+  // The MPC's pressure model with b = a (unity DC gain), as the PID loops' integral action makes it; false uses
+  // the identified b (the paper's Eq. 4 as fitted).
+  bool unity_pressure_gain = true;
   control::StiffnessLimits stiffness_limits;
   control::StiffnessCurve stiffness_curve;          // K(P_S) for stiffness commands in N m/rad (tools/sysid)
   bool explicit_stiffness_slope = false;            // false: M from the model's plane (stiffness_targets.hpp)
