@@ -271,7 +271,9 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
   // sqrt|a_theta| + |a_thetadot| bounds the magnitude of the eigenvalues of [[0, 1], [a_theta, a_thetadot]].
   const Scalar rho = std::sqrt(std::abs(p.accel_from_theta_per_s2)) + std::abs(p.accel_from_thetadot_per_s);
   if (rho * p.gates.max_step_s > Scalar(0.5)) return FilterParamsStatus::kStepTooLongForModel;
-  // a_u decays by 1 - dt / tau_u per step: tau_u must be well above the longest step.
+  // a_u needs a spread of its own (a zero walk gives it zero variance and P stops being definite), and it
+  // decays by 1 - dt / tau_u per step: tau_u must be well above the longest step.
+  if (!(p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s > Scalar(0))) return FilterParamsStatus::kNonPositiveInitialSigma;
   if (!(p.unmodelled_accel_time_constant_s >= Scalar(2) * p.gates.max_step_s)) {
     return FilterParamsStatus::kStepTooLongForModel;
   }
