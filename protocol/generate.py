@@ -9,6 +9,7 @@ The generated files are checked in so the firmware build never needs Python; cte
 Standard library only.
 """
 import argparse
+import decimal
 import difflib
 import json
 import math
@@ -55,10 +56,12 @@ def flit(x):
 
 
 def dbc_num(x):
+    """A plain decimal, never exponent notation: some DBC readers drop a signal whose factor is written 1e-06."""
     x = float(x)
     if x == int(x) and abs(x) < 1e15:
         return str(int(x))
-    return repr(x)
+    # repr is the shortest text that reads back as x; Decimal writes it out without an exponent.
+    return format(decimal.Decimal(repr(x)), "f")
 
 
 # ----------------------------------------------------------------------------------------------------------------
@@ -629,9 +632,14 @@ def gen_doc(spec):
          f"(parameter node_id); ids 0x000 and 0x{lay['reserved_from']:03X} and up are reserved, never sent and "
          f"refused on receipt. The DBC (softjoint.dbc) lists the ids of node {lay['node_min']}. "
          "Physical values are rad, rad/s, kPa gauge, s. A frame that is out of range, NaN, the wrong length or "
-         "unknown is dropped by the receiver with a status.\n\n",
-         "## Messages\n\n| command | id (node 1) | message | bus | sender | signals (start\\|bits, scale, range) |\n",
-         "|---|---|---|---|---|---|\n"]
+         "unknown is dropped by the receiver with a status (and, for a command to the joint, answered with "
+         "command_ack).\n\n"]
+    if spec.get("notes"):
+        o.append("## Behaviour\n\n")
+        o.extend(f"- {note}\n" for note in spec["notes"])
+        o.append("\n")
+    o += ["## Messages\n\n| command | id (node 1) | message | bus | sender | signals (start\\|bits, scale, range) |\n",
+          "|---|---|---|---|---|---|\n"]
     for msg in spec["messages"]:
         fid = (lay["node_min"] << lay["command_bits"]) | msg["command"]
         sigs = []
@@ -640,7 +648,7 @@ def gen_doc(spec):
             if sig["role"] == "float32":
                 text += f" float32 [{sig['min']}, {sig['max']}]"
             elif sig["role"] == "scaled":
-                text += f" {'s' if sig['kind'] == 'int' else 'u'}{sig['bits']} x{sig['factor']:g} [{sig['min']}, {sig['max']}]"
+                text += f" {'s' if sig['kind'] == 'int' else 'u'}{sig['bits']} x{dbc_num(sig['factor'])} [{sig['min']}, {sig['max']}]"
             elif sig["role"] == "enum":
                 text += f" {sig['ctype']}"
             if sig["unit"]:

@@ -30,6 +30,13 @@ bool limits_within_firmware(const ControllerConfig& c) {
          c.stiffness_limits.pressure_min_kPa >= 0.0;
 }
 
+// value limited to [lo, hi]; NaN becomes lo.
+float clamped(float value, double lo, double hi) {
+  const float l = static_cast<float>(lo), h = static_cast<float>(hi);
+  if (!(value >= l)) return l;
+  return value > h ? h : value;
+}
+
 bool within(float value, double lo, double hi) {
   return std::isfinite(value) && static_cast<double>(value) >= lo && static_cast<double>(value) <= hi;
 }
@@ -150,9 +157,26 @@ CommandStatus JointController::arm(uint64_t now_us) {
   if (state_machine_.state() == JointState::kIdle && (status_.latched_faults != 0 || still_active_faults() != 0)) {
     return CommandStatus::kRefusedFaultStillActive;
   }
+  const bool from_idle = state_machine_.state() == JointState::kIdle;
   const CommandStatus s = state_machine_.arm();
-  if (s == CommandStatus::kAccepted) last_command_us_ = now_us;
+  if (s == CommandStatus::kAccepted) {
+    last_command_us_ = now_us;
+    if (from_idle) hold_where_it_is();
+  }
   return s;
+}
+
+void JointController::hold_where_it_is() {
+  const auto& l = config_.mpc_limits;
+  const auto& st = config_.stiffness_limits;
+  theta_goal_rad_ = clamped(status_.theta_rad, l.theta_min_rad, l.theta_max_rad);
+  const float mean_kPa = 0.5f * (status_.pressure_kPa[0] + status_.pressure_kPa[1]);
+  stiffness_pressure_kPa_ = clamped(mean_kPa, st.stiffness_pressure_min_kPa, st.stiffness_pressure_max_kPa);
+  for (int i = 0; i < 2; ++i) {
+    direct_pressure_kPa_[i] = clamped(status_.pressure_kPa[i], l.pressure_min_kPa, l.pressure_max_kPa);
+  }
+  status_.theta_goal_rad = theta_goal_rad_;
+  status_.stiffness_pressure_kPa = stiffness_pressure_kPa_;
 }
 
 CommandStatus JointController::disarm(uint64_t now_us) {

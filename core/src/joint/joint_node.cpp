@@ -25,7 +25,50 @@ bool is_plant_message(MessageKind kind) {
 bool is_joint_message(MessageKind kind) {
   return kind == MessageKind::kHeartbeat || kind == MessageKind::kTelemetryState ||
          kind == MessageKind::kTelemetryControl || kind == MessageKind::kVersionReply ||
-         kind == MessageKind::kParamResponse;
+         kind == MessageKind::kParamResponse || kind == MessageKind::kCommandAck;
+}
+
+// The operator's commands that command_ack answers (operator_heartbeat and version_request are not among them).
+bool is_acknowledged_command(uint8_t command) {
+  return command == proto::EmergencyStop::kCommand || command == proto::ArmRequest::kCommand ||
+         command == proto::SetMode::kCommand || command == proto::Setpoint::kCommand ||
+         command == proto::DirectPressure::kCommand || command == proto::ParamRequest::kCommand;
+}
+
+bool is_plain_emergency_stop(const proto::CanFrame& f) {
+  if (f.dlc != proto::kMaxClassicCanPayload) return false;
+  for (uint8_t b : f.data) {
+    if (b != 0) return false;
+  }
+  return true;
+}
+
+proto::AckReason ack_reason(CommandStatus status) {
+  switch (status) {
+    case CommandStatus::kAccepted: return proto::AckReason::kAccepted;
+    case CommandStatus::kRefusedFaultLatched: return proto::AckReason::kFaultLatched;
+    case CommandStatus::kRefusedNotArmed: return proto::AckReason::kNotArmed;
+    case CommandStatus::kRefusedBooting: return proto::AckReason::kBooting;
+    case CommandStatus::kRefusedInvalidMode: return proto::AckReason::kInvalidMode;
+    case CommandStatus::kRefusedFaultStillActive: return proto::AckReason::kFaultStillActive;
+    case CommandStatus::kRefusedArmed: return proto::AckReason::kArmed;
+    case CommandStatus::kRefusedOutOfRange: return proto::AckReason::kOutOfRange;
+  }
+  return proto::AckReason::kOutOfRange;
+}
+
+proto::AckReason ack_reason(proto::ParamStatus status) {
+  switch (status) {
+    case proto::ParamStatus::kOk: return proto::AckReason::kAccepted;
+    case proto::ParamStatus::kUnknownId: return proto::AckReason::kUnknownParam;
+    case proto::ParamStatus::kOutOfRange: return proto::AckReason::kOutOfRange;
+    case proto::ParamStatus::kNotInteger: return proto::AckReason::kNotInteger;
+    case proto::ParamStatus::kBusyArmed: return proto::AckReason::kArmed;
+    case proto::ParamStatus::kReadOnly: return proto::AckReason::kReadOnly;
+    case proto::ParamStatus::kBadOp: return proto::AckReason::kBadOp;
+    case proto::ParamStatus::kMalformed: return proto::AckReason::kMalformed;
+  }
+  return proto::AckReason::kMalformed;
 }
 
 proto::MpcStatus telemetry_mpc_status(const ControllerStatus& s) {
@@ -83,6 +126,7 @@ ConfigError JointNode::boot(const ControllerConfig& config, const JointNodeSetti
     return ConfigError::kLimits;
   }
   settings_ = settings;
+  plant_node_id_ = settings.node_id;
   const ConfigError error = controller_->configure(config);
   if (error == ConfigError::kOk) {
     config_ = config;
@@ -94,6 +138,14 @@ ConfigError JointNode::boot(const ControllerConfig& config, const JointNodeSetti
 
 FrameOutcome JointNode::on_system_frame(const proto::CanFrame& frame, uint64_t now_us) {
   ++counters_.frames_received;
+  const bool for_this_node = !proto::is_reserved_id(frame.id) && proto::node_of(frame.id) == settings_.node_id;
+  // The emergency stop acts on its id alone: an operator (or a tool) that sends it with no payload, or garbage in
+  // it, still means stop. Such a stop is counted as odd.
+  if (for_this_node && proto::command_of(frame.id) == proto::EmergencyStop::kCommand) {
+    if (!is_plain_emergency_stop(frame)) ++counters_.odd_emergency_stops;
+    controller_->emergency_stop();
+    return finish(count_command(CommandStatus::kAccepted, frame, MessageKind::kEmergencyStop));
+  }
   proto::Message message;
   const proto::DecodeStatus status = proto::decode(frame, proto::kAnyNode, &message);
   if (status != proto::DecodeStatus::kOk) {
@@ -103,6 +155,7 @@ FrameOutcome JointNode::on_system_frame(const proto::CanFrame& frame, uint64_t n
       return finish(FrameOutcome::kUnknown);
     }
     ++counters_.malformed_frames;
+    if (for_this_node && is_acknowledged_command(proto::command_of(frame.id))) answer_malformed(frame, status);
     return finish(FrameOutcome::kMalformed);
   }
   if (message.node != settings_.node_id || is_joint_message(message.kind)) {
@@ -113,10 +166,47 @@ FrameOutcome JointNode::on_system_frame(const proto::CanFrame& frame, uint64_t n
     ++counters_.wrong_bus_frames;
     return finish(FrameOutcome::kWrongBus);
   }
-  return finish(handle_command(message, now_us));
+  return finish(handle_command(message, frame, now_us));
 }
 
-FrameOutcome JointNode::count_command(CommandStatus status, MessageKind kind) {
+void JointNode::acknowledge(const proto::CanFrame& frame, proto::AckReason reason) {
+  proto::Message m;
+  m.kind = MessageKind::kCommandAck;
+  m.node = proto::node_of(frame.id);  // the id it was sent to, even when it was a node_id set
+  m.command_ack.command = proto::command_of(frame.id);
+  m.command_ack.detail = frame.dlc > 0 ? frame.data[0] : 0;
+  m.command_ack.accepted = reason == proto::AckReason::kAccepted;
+  m.command_ack.reason = reason;
+  m.command_ack.counter = ack_counter_++;
+  if (queue(m)) ++counters_.acks_sent;
+}
+
+FrameOutcome JointNode::answer_malformed(const proto::CanFrame& frame, proto::DecodeStatus status) {
+  const uint8_t command = proto::command_of(frame.id);
+  if (command == proto::ParamRequest::kCommand) {
+    // Read what can be read, so the operator learns which request failed and why.
+    ++counters_.param_requests;
+    const bool full = frame.dlc == proto::kMaxClassicCanPayload;
+    const uint16_t id = frame.dlc >= 3 ? static_cast<uint16_t>(frame.data[1] | (frame.data[2] << 8)) : uint16_t{0};
+    const bool op_known = frame.dlc >= 1 && frame.data[0] < proto::kParamOpCount;
+    const proto::ParamStatus verdict = !full       ? proto::ParamStatus::kMalformed
+                                       : !op_known ? proto::ParamStatus::kBadOp
+                                                   : proto::ParamStatus::kOutOfRange;  // NaN, inf, beyond 1e9
+    const proto::ParamOp op = op_known ? static_cast<proto::ParamOp>(frame.data[0]) : proto::ParamOp::kGet;
+    queue_param_response(settings_.node_id, op, id, verdict);
+    acknowledge(frame, ack_reason(verdict));
+    return FrameOutcome::kMalformed;
+  }
+  proto::AckReason reason = proto::AckReason::kMalformed;  // the wrong length
+  if (status == proto::DecodeStatus::kNotANumber || status == proto::DecodeStatus::kOutOfRange) {
+    reason = command == proto::SetMode::kCommand ? proto::AckReason::kInvalidMode : proto::AckReason::kOutOfRange;
+  }
+  acknowledge(frame, reason);
+  return FrameOutcome::kMalformed;
+}
+
+FrameOutcome JointNode::count_command(CommandStatus status, const proto::CanFrame& frame, MessageKind kind) {
+  acknowledge(frame, ack_reason(status));
   if (status == CommandStatus::kAccepted) {
     ++counters_.commands_accepted;
     return FrameOutcome::kAccepted;
@@ -127,32 +217,31 @@ FrameOutcome JointNode::count_command(CommandStatus status, MessageKind kind) {
   return FrameOutcome::kRefused;
 }
 
-FrameOutcome JointNode::handle_command(const proto::Message& m, uint64_t now_us) {
+FrameOutcome JointNode::handle_command(const proto::Message& m, const proto::CanFrame& f, uint64_t now_us) {
   JointController& c = *controller_;
   switch (m.kind) {
-    case MessageKind::kEmergencyStop:
-      c.emergency_stop();
-      return count_command(CommandStatus::kAccepted, m.kind);
     case MessageKind::kArmRequest:
       switch (m.arm_request.action) {
-        case proto::ArmAction::kArm: return count_command(c.arm(now_us), m.kind);
-        case proto::ArmAction::kDisarm: return count_command(c.disarm(now_us), m.kind);
-        case proto::ArmAction::kClearFaults: return count_command(c.reset_faults(now_us), m.kind);
+        case proto::ArmAction::kArm: return count_command(c.arm(now_us), f, m.kind);
+        case proto::ArmAction::kDisarm: return count_command(c.disarm(now_us), f, m.kind);
+        case proto::ArmAction::kClearFaults: return count_command(c.reset_faults(now_us), f, m.kind);
       }
-      return count_command(CommandStatus::kRefusedOutOfRange, m.kind);  // not reachable: decode checks the enum
+      return count_command(CommandStatus::kRefusedOutOfRange, f, m.kind);  // not reachable: decode checks it
     case MessageKind::kSetMode:
       // Both ControlMode enums carry the same numbers (PROTOCOL.md); the state machine checks the value.
-      return count_command(c.set_mode(static_cast<uint8_t>(m.set_mode.mode), now_us), m.kind);
+      return count_command(c.set_mode(static_cast<uint8_t>(m.set_mode.mode), now_us), f, m.kind);
     case MessageKind::kSetpoint:
       return count_command(
-          c.set_setpoint(m.setpoint.theta_goal_rad, m.setpoint.stiffness_pressure_kPa, now_us), m.kind);
+          c.set_setpoint(m.setpoint.theta_goal_rad, m.setpoint.stiffness_pressure_kPa, now_us), f, m.kind);
     case MessageKind::kDirectPressure:
       return count_command(
-          c.set_direct_pressures(m.direct_pressure.pressure_d0_kPa, m.direct_pressure.pressure_d1_kPa, now_us),
+          c.set_direct_pressures(m.direct_pressure.pressure_d0_kPa, m.direct_pressure.pressure_d1_kPa, now_us), f,
           m.kind);
     case MessageKind::kOperatorHeartbeat:
+      // Not acknowledged: ten a second would only load the bus.
       c.operator_alive(now_us);
-      return count_command(CommandStatus::kAccepted, m.kind);
+      ++counters_.commands_accepted;
+      return FrameOutcome::kAccepted;
     case MessageKind::kVersionRequest: {
       proto::Message reply;
       reply.kind = MessageKind::kVersionReply;
@@ -167,7 +256,7 @@ FrameOutcome JointNode::handle_command(const proto::Message& m, uint64_t now_us)
       return FrameOutcome::kAccepted;
     }
     case MessageKind::kParamRequest:
-      answer_param(m.param_request);
+      acknowledge(f, ack_reason(answer_param(m.param_request)));
       return FrameOutcome::kAccepted;
     default:
       break;
@@ -179,7 +268,7 @@ FrameOutcome JointNode::handle_command(const proto::Message& m, uint64_t now_us)
 FrameOutcome JointNode::on_plant_frame(const proto::CanFrame& frame) {
   ++counters_.frames_received;
   proto::Message m;
-  const proto::DecodeStatus status = proto::decode(frame, settings_.node_id, &m);
+  const proto::DecodeStatus status = proto::decode(frame, plant_node_id_, &m);
   if (status != proto::DecodeStatus::kOk) {
     counters_.last_decode_status = status;
     if (status == proto::DecodeStatus::kUnknownId) {
@@ -282,7 +371,10 @@ void JointNode::after_tick(const TickOutputs& out, uint64_t now) {
 }
 
 void JointNode::report_loop_timing(float last_tick_compute_s, bool overrun) {
-  if (last_tick_ran_mpc_) last_compute_s_ = last_tick_compute_s;
+  if (last_tick_ran_mpc_) {
+    last_compute_s_ = last_tick_compute_s;
+    solve_timed_since_telemetry_ = true;
+  }
   if (overrun) {
     overrun_since_heartbeat_ = true;
     ++counters_.overruns;
@@ -293,7 +385,7 @@ bool JointNode::valve_command_frame(const TickOutputs& outputs, proto::CanFrame*
   proto::ValveCommand v;
   v.valve_0 = outputs.valve_command[0];
   v.valve_1 = outputs.valve_command[1];
-  return proto::encode(settings_.node_id, v, frame) == proto::EncodeStatus::kOk;
+  return proto::encode(plant_node_id_, v, frame) == proto::EncodeStatus::kOk;
 }
 
 void JointNode::queue_heartbeat() {
@@ -326,7 +418,9 @@ void JointNode::queue_telemetry() {
   m.telemetry_control.mpc_status = telemetry_mpc_status(s);
   m.telemetry_control.mpc_iterations =
       static_cast<uint8_t>(s.mpc_iterations < 0 ? 0 : (s.mpc_iterations > 255 ? 255 : s.mpc_iterations));
-  m.telemetry_control.solve_time_s = clamp_to(last_compute_s_, 0.0f, 0.065535f);
+  // A period without a solve reports 0, not the last solve's time (which may be long ago, in another mode).
+  m.telemetry_control.solve_time_s = solve_timed_since_telemetry_ ? clamp_to(last_compute_s_, 0.0f, 0.065535f) : 0.0f;
+  solve_timed_since_telemetry_ = false;
   queue(m);
 }
 
@@ -445,22 +539,28 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
   return proto::ParamStatus::kOk;
 }
 
-void JointNode::answer_param(const proto::ParamRequest& request) {
+proto::ParamStatus JointNode::answer_param(const proto::ParamRequest& request) {
   ++counters_.param_requests;
-  proto::Message reply;
-  reply.kind = MessageKind::kParamResponse;
-  reply.node = settings_.node_id;  // answered under the id the request was sent to, even when it sets node_id
-  reply.param_response.op = request.op;
-  reply.param_response.param_id = request.param_id;
+  const uint8_t node = settings_.node_id;  // answered under the id the request was sent to, even for node_id
   proto::ParamStatus status = proto::ParamStatus::kOk;
   if (request.op == proto::ParamOp::kSet) {
     status = set_param(request.param_id, request.value);
   } else if (request.op != proto::ParamOp::kGet) {
     status = proto::ParamStatus::kBadOp;  // not reachable: decode checks the enum
   }
+  queue_param_response(node, request.op, request.param_id, status);
+  return get_param(request.param_id, nullptr) ? status : proto::ParamStatus::kUnknownId;
+}
+
+void JointNode::queue_param_response(uint8_t node, proto::ParamOp op, uint16_t id, proto::ParamStatus status) {
+  proto::Message reply;
+  reply.kind = MessageKind::kParamResponse;
+  reply.node = node;
+  reply.param_response.op = op;
+  reply.param_response.param_id = id;
   float value = 0.0f;
-  if (!get_param(request.param_id, &value)) {
-    status = proto::ParamStatus::kUnknownId;
+  if (!get_param(id, &value)) {
+    if (status == proto::ParamStatus::kOk) status = proto::ParamStatus::kUnknownId;
     value = 0.0f;
   }
   reply.param_response.status = status;

@@ -82,6 +82,13 @@ constexpr FieldInfo kParamResponseFields[] = {
 constexpr FieldInfo kOperatorHeartbeatFields[] = {
     {"counter", ""},
 };
+constexpr FieldInfo kCommandAckFields[] = {
+    {"command", ""},
+    {"detail", ""},
+    {"accepted", ""},
+    {"reason", ""},
+    {"counter", ""},
+};
 constexpr FieldInfo kValveCommandFields[] = {
     {"valve_0", ""},
     {"valve_1", ""},
@@ -116,6 +123,7 @@ constexpr MessageInfo kInfos[] = {
     {MessageKind::kParamRequest, 0x0B, "param_request", "system", 3, kParamRequestFields, 0xFFFFFFFF00FFFFFFu},
     {MessageKind::kParamResponse, 0x0C, "param_response", "system", 4, kParamResponseFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kOperatorHeartbeat, 0x0D, "operator_heartbeat", "system", 1, kOperatorHeartbeatFields, 0x00000000000000FFu},
+    {MessageKind::kCommandAck, 0x0E, "command_ack", "system", 5, kCommandAckFields, 0xFF000000FF01FFFFu},
     {MessageKind::kValveCommand, 0x10, "valve_command", "plant", 2, kValveCommandFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kPressureSample, 0x11, "pressure_sample", "plant", 2, kPressureSampleFields, 0xFFFFFFFFFFFFFFFFu},
     {MessageKind::kImuAccel, 0x12, "imu_accel", "plant", 2, kImuAccelFields, 0xFFFFFFFFFFFFFFFFu},
@@ -226,6 +234,15 @@ bool get_field(const Message& message, uint8_t index, double* value) {
     case MessageKind::kOperatorHeartbeat:
       switch (index) {
         case 0: *value = static_cast<double>(message.operator_heartbeat.counter); return true;
+        default: return false;
+      }
+    case MessageKind::kCommandAck:
+      switch (index) {
+        case 0: *value = static_cast<double>(message.command_ack.command); return true;
+        case 1: *value = static_cast<double>(message.command_ack.detail); return true;
+        case 2: *value = static_cast<double>((message.command_ack.accepted ? 1.0 : 0.0)); return true;
+        case 3: *value = static_cast<double>(static_cast<uint8_t>(message.command_ack.reason)); return true;
+        case 4: *value = static_cast<double>(message.command_ack.counter); return true;
         default: return false;
       }
     case MessageKind::kValveCommand:
@@ -412,6 +429,30 @@ bool set_field(Message* message, uint8_t index, double value) {
         case 0:
           if (!integral_in(value, 255.0)) return false;
           message->operator_heartbeat.counter = static_cast<uint8_t>(value);
+          return true;
+        default: return false;
+      }
+    case MessageKind::kCommandAck:
+      switch (index) {
+        case 0:
+          if (!integral_in(value, 255.0)) return false;
+          message->command_ack.command = static_cast<uint8_t>(value);
+          return true;
+        case 1:
+          if (!integral_in(value, 255.0)) return false;
+          message->command_ack.detail = static_cast<uint8_t>(value);
+          return true;
+        case 2:
+          if (!integral_in(value, 1.0)) return false;
+          message->command_ack.accepted = value != 0.0;
+          return true;
+        case 3:
+          if (!integral_in(value, 255.0)) return false;
+          message->command_ack.reason = static_cast<AckReason>(static_cast<uint8_t>(value));
+          return true;
+        case 4:
+          if (!integral_in(value, 255.0)) return false;
+          message->command_ack.counter = static_cast<uint8_t>(value);
           return true;
         default: return false;
       }

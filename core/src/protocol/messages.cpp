@@ -20,6 +20,7 @@ bool is_known_command(uint8_t command) {
     case 0x0B:
     case 0x0C:
     case 0x0D:
+    case 0x0E:
     case 0x10:
     case 0x11:
     case 0x12:
@@ -563,6 +564,51 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, OperatorHeartb
   return DecodeStatus::kOk;
 }
 
+EncodeStatus encode(uint8_t node, const CommandAck& message, CanFrame* out) {
+  if (out == nullptr) return EncodeStatus::kNullOutput;
+  if (!is_valid_node(node)) return EncodeStatus::kBadNode;
+  uint64_t payload = 0;
+  detail::put_bits(&payload, 0, 8, message.command);
+  detail::put_bits(&payload, 8, 8, message.detail);
+  detail::put_bits(&payload, 16, 1, message.accepted ? 1u : 0u);
+  {
+    const uint64_t raw = static_cast<uint8_t>(message.reason);
+    if (raw >= kAckReasonCount) return EncodeStatus::kOutOfRange;
+    detail::put_bits(&payload, 24, 8, raw);
+  }
+  detail::put_bits(&payload, 56, 8, message.counter);
+  detail::store_frame(make_id(node, CommandAck::kCommand), payload, out);
+  return EncodeStatus::kOk;
+}
+
+DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, CommandAck* out) {
+  if (out == nullptr) return DecodeStatus::kNullOutput;
+  const DecodeStatus header = check_header(frame, CommandAck::kCommand, expected_node);
+  if (header != DecodeStatus::kOk) return header;
+  const uint64_t payload = detail::load_payload(frame);
+  CommandAck value;
+  {
+    const uint64_t raw = detail::get_bits(payload, 0, 8);
+    value.command = static_cast<uint8_t>(raw);
+  }
+  {
+    const uint64_t raw = detail::get_bits(payload, 8, 8);
+    value.detail = static_cast<uint8_t>(raw);
+  }
+  value.accepted = detail::get_bits(payload, 16, 1) != 0;
+  {
+    const uint64_t raw = detail::get_bits(payload, 24, 8);
+    if (raw >= kAckReasonCount) return DecodeStatus::kOutOfRange;
+    value.reason = static_cast<AckReason>(raw);
+  }
+  {
+    const uint64_t raw = detail::get_bits(payload, 56, 8);
+    value.counter = static_cast<uint8_t>(raw);
+  }
+  *out = value;
+  return DecodeStatus::kOk;
+}
+
 EncodeStatus encode(uint8_t node, const ValveCommand& message, CanFrame* out) {
   if (out == nullptr) return EncodeStatus::kNullOutput;
   if (!is_valid_node(node)) return EncodeStatus::kBadNode;
@@ -768,6 +814,8 @@ EncodeStatus encode(const Message& message, CanFrame* out) {
       return encode(message.node, message.param_response, out);
     case MessageKind::kOperatorHeartbeat:
       return encode(message.node, message.operator_heartbeat, out);
+    case MessageKind::kCommandAck:
+      return encode(message.node, message.command_ack, out);
     case MessageKind::kValveCommand:
       return encode(message.node, message.valve_command, out);
     case MessageKind::kPressureSample:
@@ -841,6 +889,10 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Message* out) 
     case OperatorHeartbeat::kCommand:
       status = decode(frame, expected_node, &out->operator_heartbeat);
       kind = MessageKind::kOperatorHeartbeat;
+      break;
+    case CommandAck::kCommand:
+      status = decode(frame, expected_node, &out->command_ack);
+      kind = MessageKind::kCommandAck;
       break;
     case ValveCommand::kCommand:
       status = decode(frame, expected_node, &out->valve_command);

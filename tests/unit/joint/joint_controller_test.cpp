@@ -105,6 +105,50 @@ TEST_F(JointControllerTest, OutOfRangeSetpointsAreRefusedWithAReason) {
   EXPECT_EQ(controller_.status().theta_goal_rad, 0.0f);
 }
 
+// A setpoint accepted while idle is not executed by a later arm: arming starts from a hold of where the joint is.
+TEST_F(JointControllerTest, ArmingHoldsTheCurrentAngleAndForgetsEarlierSetpoints) {
+  plant_.theta = 0.2;  // somewhere away from 0 and from the early goal
+  run(0.5);
+  ASSERT_EQ(controller_.set_setpoint(0.6f, 60.0f, now_us_), CommandStatus::kAccepted);
+  ASSERT_EQ(controller_.set_direct_pressures(90.0f, 5.0f, now_us_), CommandStatus::kAccepted);
+  const float theta_at_arm = controller_.status().theta_rad;
+  const float mean_kPa = 0.5f * (controller_.status().pressure_kPa[0] + controller_.status().pressure_kPa[1]);
+  ASSERT_EQ(controller_.arm(now_us_), CommandStatus::kAccepted);
+  EXPECT_FLOAT_EQ(controller_.status().theta_goal_rad, theta_at_arm);
+  EXPECT_FLOAT_EQ(controller_.status().stiffness_pressure_kPa, mean_kPa);
+  ASSERT_EQ(controller_.set_mode(static_cast<uint8_t>(ControlMode::kPositionStiffnessMpc), now_us_),
+            CommandStatus::kAccepted);
+  run(2.0);
+  EXPECT_EQ(controller_.status().state, JointState::kClosedLoop);
+  EXPECT_FLOAT_EQ(controller_.status().theta_goal_rad, theta_at_arm);
+  EXPECT_NEAR(plant_.theta, static_cast<double>(theta_at_arm), 2.0 * kDegToRad);  // not 0.6 rad
+  // The direct pressures given while idle are forgotten too.
+  ASSERT_EQ(controller_.set_mode(static_cast<uint8_t>(ControlMode::kDirectPressure), now_us_),
+            CommandStatus::kAccepted);
+  run(0.5);
+  EXPECT_LT(plant_.p[0], 80.0);
+}
+
+// After an emergency stop, clear_faults and a new arm, the goal from before the stop is not driven to again.
+TEST_F(JointControllerTest, ArmingAfterAFaultDoesNotReturnToTheOldGoal) {
+  arm_into(ControlMode::kPositionStiffnessMpc);
+  ASSERT_EQ(controller_.set_setpoint(0.5f, 40.0f, now_us_), CommandStatus::kAccepted);
+  run(2.0);
+  ASSERT_NEAR(plant_.theta, 0.5, 2.0 * kDegToRad);
+  controller_.emergency_stop();
+  run(3.0);  // vented: the joint falls back towards its rest angle
+  ASSERT_EQ(controller_.reset_faults(now_us_), CommandStatus::kAccepted);
+  run(0.01);
+  const float theta_at_arm = controller_.status().theta_rad;
+  ASSERT_LT(theta_at_arm, 0.4f);
+  ASSERT_EQ(controller_.arm(now_us_), CommandStatus::kAccepted);
+  ASSERT_EQ(controller_.set_mode(static_cast<uint8_t>(ControlMode::kPositionStiffnessMpc), now_us_),
+            CommandStatus::kAccepted);
+  run(2.0);
+  EXPECT_FLOAT_EQ(controller_.status().theta_goal_rad, theta_at_arm);
+  EXPECT_LT(plant_.theta, 0.4);
+}
+
 TEST_F(JointControllerTest, DirectPressureModeTracksThePressures) {
   arm_into(ControlMode::kDirectPressure);
   ASSERT_EQ(controller_.set_direct_pressures(60.0f, 30.0f, now_us_), CommandStatus::kAccepted);

@@ -71,7 +71,7 @@ class JointNodeTest : public ::testing::Test {
     proto::CanFrame f;
     while (node_.pop_tx(&f)) {
       proto::Message m;
-      ASSERT_EQ(proto::decode(f, kNode, &m), proto::DecodeStatus::kOk);
+      ASSERT_EQ(proto::decode(f, proto::kAnyNode, &m), proto::DecodeStatus::kOk);
       sent_.push_back(m);
       sent_at_us_.push_back(now_us_);
     }
@@ -90,6 +90,21 @@ class JointNodeTest : public ::testing::Test {
     const auto replies = sent_of(proto::MessageKind::kParamResponse);
     EXPECT_EQ(replies.size(), 1u);
     return replies.empty() ? proto::ParamResponse{} : replies.back().param_response;
+  }
+  // The command_acks sent since sent_ was last cleared.
+  std::vector<proto::CommandAck> acks() const {
+    std::vector<proto::CommandAck> out;
+    for (const auto& m : sent_of(proto::MessageKind::kCommandAck)) out.push_back(m.command_ack);
+    return out;
+  }
+  // Sends one frame and returns the single command_ack it got.
+  proto::CommandAck ack_of(const proto::CanFrame& f) {
+    sent_.clear();
+    node_.on_system_frame(f, now_us_);
+    drain();
+    const auto a = acks();
+    EXPECT_EQ(a.size(), 1u) << "frame id 0x" << std::hex << f.id;
+    return a.empty() ? proto::CommandAck{} : a.back();
   }
   proto::Heartbeat last_heartbeat() const {
     const auto hb = sent_of(proto::MessageKind::kHeartbeat);
@@ -391,6 +406,182 @@ TEST_F(JointNodeTest, TelemetryAtTheConfiguredRate) {
   sent_.clear();
   for (int i = 0; i < 100; ++i) tick();
   EXPECT_TRUE(sent_of(proto::MessageKind::kTelemetryState).empty());
+}
+
+TEST_F(JointNodeTest, EmergencyStopActsOnItsIdAloneWhateverThePayload) {
+  proto::CanFrame empty{};
+  empty.id = proto::make_id(kNode, proto::EmergencyStop::kCommand);
+  empty.dlc = 0;  // `cansend vcan0 0E2#`
+  proto::CanFrame garbage = empty;
+  garbage.dlc = 3;
+  garbage.data[0] = 0xAB;
+  proto::CanFrame other_node = empty;
+  other_node.id = proto::make_id(kNode + 1, proto::EmergencyStop::kCommand);
+  for (const proto::CanFrame& stop : {empty, garbage, frame_of(proto::EmergencyStop{})}) {
+    tick();
+    ASSERT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kClearFaults), now_us_), FrameOutcome::kAccepted);
+    tick();
+    ASSERT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_), FrameOutcome::kAccepted);
+    proto::SetMode mode;
+    mode.mode = proto::ControlMode::kHoldPressures;
+    ASSERT_EQ(node_.on_system_frame(frame_of(mode), now_us_), FrameOutcome::kAccepted);
+    tick();
+    ASSERT_EQ(controller_.status().state, JointState::kClosedLoop);
+    EXPECT_NE(node_.on_system_frame(other_node, now_us_), FrameOutcome::kAccepted);  // not our stop
+    tick();
+    ASSERT_EQ(controller_.status().state, JointState::kClosedLoop);
+    const proto::CommandAck a = ack_of(stop);
+    EXPECT_TRUE(a.accepted);
+    EXPECT_EQ(a.command, proto::EmergencyStop::kCommand);
+    const TickOutputs out = tick();
+    EXPECT_EQ(controller_.status().state, JointState::kFault);
+    EXPECT_EQ(controller_.status().latched_faults & kFaultEmergencyStop, kFaultEmergencyStop);
+    EXPECT_FLOAT_EQ(out.valve_command[0], -1.0f);
+    EXPECT_FLOAT_EQ(out.valve_command[1], -1.0f);
+  }
+  EXPECT_EQ(node_.counters().odd_emergency_stops, 2u);  // the empty and the garbage one, not the plain one
+}
+
+TEST_F(JointNodeTest, EveryCommandIsAcknowledgedWithItsReason) {
+  tick();
+  proto::SetMode mpc;
+  mpc.mode = proto::ControlMode::kMpc;
+  proto::CommandAck a = ack_of(frame_of(mpc));  // not armed
+  EXPECT_FALSE(a.accepted);
+  EXPECT_EQ(a.command, proto::SetMode::kCommand);
+  EXPECT_EQ(a.detail, static_cast<uint8_t>(proto::ControlMode::kMpc));
+  EXPECT_EQ(a.reason, proto::AckReason::kNotArmed);
+  a = ack_of(arm_frame(proto::ArmAction::kArm));
+  EXPECT_TRUE(a.accepted);
+  EXPECT_EQ(a.reason, proto::AckReason::kAccepted);
+  EXPECT_EQ(a.detail, static_cast<uint8_t>(proto::ArmAction::kArm));
+  tick();
+  EXPECT_TRUE(ack_of(frame_of(mpc)).accepted);
+  proto::Setpoint sp;
+  sp.theta_goal_rad = 1.35f;  // inside the signal, beyond theta_max_rad 1.3
+  sp.stiffness_pressure_kPa = 40.0f;
+  EXPECT_EQ(ack_of(frame_of(sp)).reason, proto::AckReason::kOutOfRange);
+  proto::CanFrame beyond_signal = frame_of(sp);  // 4.0 rad: the codec refuses it
+  const int32_t raw = 40000;
+  std::memcpy(beyond_signal.data, &raw, 4);
+  a = ack_of(beyond_signal);
+  EXPECT_EQ(a.command, proto::Setpoint::kCommand);
+  EXPECT_EQ(a.reason, proto::AckReason::kOutOfRange);
+  proto::CanFrame short_setpoint = frame_of(sp);
+  short_setpoint.dlc = 4;
+  EXPECT_EQ(ack_of(short_setpoint).reason, proto::AckReason::kMalformed);
+  proto::CanFrame bad_mode = frame_of(mpc);
+  bad_mode.data[0] = 9;
+  EXPECT_EQ(ack_of(bad_mode).reason, proto::AckReason::kInvalidMode);
+  proto::DirectPressure dp;
+  dp.pressure_d0_kPa = 200.0f;  // above P_max
+  EXPECT_EQ(ack_of(frame_of(dp)).reason, proto::AckReason::kOutOfRange);
+  EXPECT_EQ(ack_of(param_frame(proto::ParamOp::kSet, proto::param_id::kPidKp, 50.0f)).reason,
+            proto::AckReason::kArmed);
+  EXPECT_EQ(ack_of(param_frame(proto::ParamOp::kGet, 999, 0.0f)).reason, proto::AckReason::kUnknownParam);
+  EXPECT_TRUE(ack_of(param_frame(proto::ParamOp::kGet, proto::param_id::kPidKp, 0.0f)).accepted);
+  EXPECT_TRUE(ack_of(frame_of(proto::EmergencyStop{})).accepted);
+  tick();
+  EXPECT_EQ(ack_of(arm_frame(proto::ArmAction::kArm)).reason, proto::AckReason::kFaultLatched);
+  EXPECT_TRUE(ack_of(arm_frame(proto::ArmAction::kClearFaults)).accepted);
+  // Neither the operator heartbeat nor another node's command is acknowledged; the ack counter counts on.
+  sent_.clear();
+  node_.on_system_frame(frame_of(proto::OperatorHeartbeat{}), now_us_);
+  node_.on_system_frame(frame_of(proto::ArmRequest{proto::ArmAction::kArm}, kNode + 1), now_us_);
+  drain();
+  EXPECT_TRUE(acks().empty());
+  const proto::CommandAck first = ack_of(arm_frame(proto::ArmAction::kDisarm));
+  const proto::CommandAck second = ack_of(arm_frame(proto::ArmAction::kDisarm));
+  EXPECT_EQ(static_cast<uint8_t>(second.counter - first.counter), 1);
+  EXPECT_EQ(node_.counters().acks_sent, 16u);
+}
+
+TEST_F(JointNodeTest, EveryParamRequestGetsAResponseEvenNanInfBadOpOrShort) {
+  tick();
+  auto send_raw = [&](proto::CanFrame f) {
+    sent_.clear();
+    EXPECT_NE(node_.on_system_frame(f, now_us_), FrameOutcome::kAccepted);
+    drain();
+    const auto r = sent_of(proto::MessageKind::kParamResponse);
+    EXPECT_EQ(r.size(), 1u);
+    EXPECT_EQ(acks().size(), 1u);
+    return r.empty() ? proto::ParamResponse{} : r.back().param_response;
+  };
+  const uint16_t id = proto::param_id::kCommandTimeoutS;
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                    -std::numeric_limits<float>::infinity(), 2e9f}) {
+    proto::CanFrame f = param_frame(proto::ParamOp::kSet, id, 1.0f);
+    std::memcpy(&f.data[4], &bad, 4);
+    const proto::ParamResponse r = send_raw(f);
+    EXPECT_EQ(r.status, proto::ParamStatus::kOutOfRange) << bad;
+    EXPECT_EQ(r.param_id, id);
+    EXPECT_EQ(r.op, proto::ParamOp::kSet);
+    EXPECT_FLOAT_EQ(r.value, config_.supervisor.command_timeout_s);  // unchanged, and said so
+    EXPECT_EQ(acks().back().reason, proto::AckReason::kOutOfRange);
+  }
+  proto::CanFrame bad_op = param_frame(proto::ParamOp::kSet, id, 1.0f);
+  bad_op.data[0] = 7;
+  proto::ParamResponse r = send_raw(bad_op);
+  EXPECT_EQ(r.status, proto::ParamStatus::kBadOp);
+  EXPECT_EQ(r.param_id, id);
+  EXPECT_EQ(acks().back().reason, proto::AckReason::kBadOp);
+  EXPECT_EQ(acks().back().detail, 7);
+  proto::CanFrame short_request = param_frame(proto::ParamOp::kGet, id, 0.0f);
+  short_request.dlc = 3;
+  r = send_raw(short_request);
+  EXPECT_EQ(r.status, proto::ParamStatus::kMalformed);
+  EXPECT_EQ(r.param_id, id);
+  EXPECT_EQ(acks().back().reason, proto::AckReason::kMalformed);
+  EXPECT_FLOAT_EQ(controller_.config().supervisor.command_timeout_s, config_.supervisor.command_timeout_s);
+}
+
+TEST_F(JointNodeTest, NodeIdRenumbersTheSystemBusOnly) {
+  tick();
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kNodeId, 9.0f).status, proto::ParamStatus::kOk);
+  // The plant I/O bus is wiring: the sensors keep coming under the old id and are still taken.
+  sent_.clear();
+  for (int i = 0; i < 200; ++i) tick();  // tick() sends node kNode's sensor frames and checks they are accepted
+  const auto hb = sent_of(proto::MessageKind::kHeartbeat);
+  ASSERT_FALSE(hb.empty());
+  for (const auto& m : hb) EXPECT_EQ(m.node, 9);
+  proto::CanFrame valves;
+  ASSERT_TRUE(node_.valve_command_frame(TickOutputs{}, &valves));
+  EXPECT_EQ(proto::node_of(valves.id), kNode);
+  proto::PressureSample p;
+  EXPECT_EQ(node_.on_plant_frame(frame_of(p, 9)), FrameOutcome::kIgnored);
+  // The joint can still be armed (its sensors are fresh) under its new id.
+  EXPECT_TRUE(ack_of(frame_of(proto::ArmRequest{proto::ArmAction::kArm}, 9)).accepted);
+  EXPECT_EQ(sent_of(proto::MessageKind::kCommandAck).back().node, 9);
+}
+
+TEST_F(JointNodeTest, SolveTimeIsZeroInATelemetryPeriodWithoutASolve) {
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 100.0f).status, proto::ParamStatus::kOk);
+  auto run = [&](int ticks) {
+    for (int i = 0; i < ticks; ++i) {
+      tick();
+      node_.report_loop_timing(0.0004f, false);
+    }
+  };
+  tick();
+  node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_);
+  proto::SetMode mode;
+  mode.mode = proto::ControlMode::kMpc;
+  node_.on_system_frame(frame_of(mode), now_us_);
+  run(100);
+  auto control = sent_of(proto::MessageKind::kTelemetryControl);
+  ASSERT_FALSE(control.empty());
+  EXPECT_NEAR(control.back().telemetry_control.solve_time_s, 0.0004f, 1e-6f);
+  mode.mode = proto::ControlMode::kHoldPressures;  // no MPC from here on
+  node_.on_system_frame(frame_of(mode), now_us_);
+  run(30);
+  sent_.clear();
+  run(100);
+  control = sent_of(proto::MessageKind::kTelemetryControl);
+  ASSERT_EQ(control.size(), 10u);
+  for (const auto& m : control) {
+    EXPECT_EQ(m.telemetry_control.solve_time_s, 0.0f);
+    EXPECT_EQ(m.telemetry_control.mpc_status, proto::MpcStatus::kNotRun);
+  }
 }
 
 TEST_F(JointNodeTest, NodeIdParameterMovesTheNode) {

@@ -102,6 +102,9 @@ class JointController {
   void fail_boot() { state_machine_.finish_boot(false); }
 
   // Operator commands. Every accepted command counts as a sign of life for the command timeout.
+  // Arming (from idle) starts from a hold: the goal becomes the current angle, P_S the current mean bladder
+  // pressure and the direct pressures the current ones (each within its limits), so a reference sent before
+  // arming, or before a fault, is never executed unless it is sent again.
   CommandStatus arm(uint64_t now_us);
   CommandStatus disarm(uint64_t now_us);
   CommandStatus set_mode(uint8_t mode, uint64_t now_us);
@@ -131,6 +134,7 @@ class JointController {
  private:
   void update_filter(const TickInputs& in);
   void enter_safe_state();
+  void hold_where_it_is();
   // inline_solve: tick() solves a due request at once; tick_inner() hands it out through *request.
   void choose_desired_pressures(const MpcResult* arrived, MpcRequest* request, bool inline_solve, TickOutputs* out);
   TickOutputs run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request, bool inline_solve);

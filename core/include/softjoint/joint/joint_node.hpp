@@ -8,6 +8,11 @@
 // frames), no heap, no clock reads -- every call carries the time in microseconds on the caller's clock. Bad
 // input is data: garbage, unknown or refused frames are counted (JointNodeCounters), never a crash.
 //
+// Every operator command for this node is answered with a command_ack (accepted, or refused with the reason), also
+// a malformed one; every param_request with a param_response. The emergency stop acts on its id alone, whatever the
+// frame's length and payload. Arming starts from a hold (JointController::arm). node_id renumbers the system bus
+// only: the plant I/O bus keeps the node id of the boot (it is the board's wiring).
+//
 // Parameters (param_request set) change only while disarmed: the table's compiled limits are checked first
 // (protocol::check_param_set), then a modified copy of the configuration goes through JointController::configure,
 // which refuses it while armed and checks it against FirmwareLimits again. Nothing is changed unless both agree.
@@ -65,6 +70,8 @@ struct JointNodeCounters {
   uint32_t wrong_bus_frames = 0;
   uint32_t param_requests = 0;
   uint32_t param_refused = 0;        // param responses with a status other than kOk
+  uint32_t odd_emergency_stops = 0;  // emergency stops obeyed although not 8 zero bytes (a `022#` stop)
+  uint32_t acks_sent = 0;            // command_ack frames queued
   uint32_t tx_overflows = 0;         // outgoing frames dropped because the ring was full
   uint32_t encode_errors = 0;        // outgoing frames the codec refused (a NaN telemetry value)
   uint32_t overruns = 0;             // loop overruns reported by the caller
@@ -107,7 +114,8 @@ class JointNode {
   TickOutputs tick_split(const TickInputs& inputs, const MpcResult* arrived, MpcRequest* request);
 
   // The caller's loop timing: the computation time of the last tick (telemetry's solve_time_s, when an MPC
-  // solve ran in it) and whether its deadline was missed (the heartbeat's loop_overrun, until it is sent).
+  // solve ran in it; 0 in a telemetry period without one) and whether its deadline was missed (the heartbeat's
+  // loop_overrun, until it is sent).
   void report_loop_timing(float last_tick_compute_s, bool overrun);
 
   // The valve_command frame for a tick's outputs (plant I/O bus). False if the codec refused it (NaN).
@@ -128,10 +136,14 @@ class JointNode {
   const JointController& controller() const { return *controller_; }
 
  private:
-  FrameOutcome handle_command(const protocol::Message& message, uint64_t now_us);
+  FrameOutcome handle_command(const protocol::Message& message, const protocol::CanFrame& frame, uint64_t now_us);
+  // A command frame for this node the codec refused: answered with a refusal (and a param_response).
+  FrameOutcome answer_malformed(const protocol::CanFrame& frame, protocol::DecodeStatus status);
+  void acknowledge(const protocol::CanFrame& frame, protocol::AckReason reason);
   void after_tick(const TickOutputs& out, uint64_t now_us);
-  FrameOutcome count_command(CommandStatus status, protocol::MessageKind kind);
-  void answer_param(const protocol::ParamRequest& request);
+  FrameOutcome count_command(CommandStatus status, const protocol::CanFrame& frame, protocol::MessageKind kind);
+  protocol::ParamStatus answer_param(const protocol::ParamRequest& request);
+  void queue_param_response(uint8_t node, protocol::ParamOp op, uint16_t id, protocol::ParamStatus status);
   void queue_heartbeat();
   void queue_telemetry();
   bool queue(const protocol::Message& message);
@@ -143,6 +155,8 @@ class JointNode {
   JointController* controller_;
   ControllerConfig config_;
   JointNodeSettings settings_;
+  uint8_t plant_node_id_ = 1;  // the node id at boot: the plant I/O bus ignores later node_id sets
+  uint8_t ack_counter_ = 0;
 
   protocol::CanFrame tx_[kTxCapacity];
   std::size_t tx_head_ = 0;  // index of the oldest queued frame
@@ -166,6 +180,7 @@ class JointNode {
   bool overrun_since_heartbeat_ = false;
   float last_compute_s_ = 0.0f;
   bool last_tick_ran_mpc_ = false;
+  bool solve_timed_since_telemetry_ = false;  // report_loop_timing saw an MPC tick since the last telemetry
 
   JointNodeCounters counters_;
   FrameOutcome last_outcome_ = FrameOutcome::kAccepted;

@@ -25,7 +25,7 @@ struct MessageInfo {
   uint64_t used_bits;  // payload bits some signal occupies (the rest are sent as 0 and ignored)
 };
 
-inline constexpr std::size_t kMessageCount = 18;
+inline constexpr std::size_t kMessageCount = 19;
 
 // nullptr for kNone or an invalid kind.
 const MessageInfo* message_info(MessageKind kind);

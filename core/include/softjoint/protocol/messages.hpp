@@ -66,8 +66,27 @@ enum class ParamStatus : uint8_t {
   kBusyArmed = 4,
   kReadOnly = 5,
   kBadOp = 6,
+  kMalformed = 7,
 };
-inline constexpr uint8_t kParamStatusCount = 7;
+inline constexpr uint8_t kParamStatusCount = 8;
+
+// Why command_ack accepted or refused a command (1..7 as softjoint::joint::CommandStatus; 8.. for frames and parameters)
+enum class AckReason : uint8_t {
+  kAccepted = 0,
+  kFaultLatched = 1,
+  kNotArmed = 2,
+  kBooting = 3,
+  kInvalidMode = 4,
+  kFaultStillActive = 5,
+  kArmed = 6,
+  kOutOfRange = 7,
+  kMalformed = 8,
+  kUnknownParam = 9,
+  kNotInteger = 10,
+  kReadOnly = 11,
+  kBadOp = 12,
+};
+inline constexpr uint8_t kAckReasonCount = 13;
 
 // heartbeat error_bits; latched until clear_faults
 namespace error_bit {
@@ -97,13 +116,14 @@ enum class MessageKind : uint8_t {
   kParamRequest,
   kParamResponse,
   kOperatorHeartbeat,
+  kCommandAck,
   kValveCommand,
   kPressureSample,
   kImuAccel,
   kImuGyro,
   kLockstepTick,
 };
-inline constexpr uint8_t kMessageKindCount = 19;  // including kNone
+inline constexpr uint8_t kMessageKindCount = 20;  // including kNone
 
 // Joint alive, state and latched errors, every 100 ms. Bus system, sent by joint, every 100 ms.
 struct Heartbeat {
@@ -217,6 +237,17 @@ struct OperatorHeartbeat {
   uint8_t counter = 0;  // 0..255, wraps at 256
 };
 
+// Answer to every emergency_stop, arm_request, set_mode, setpoint, direct_pressure and param_request for this node, also when malformed. Bus system, sent by joint.
+struct CommandAck {
+  static constexpr uint8_t kCommand = 0x0E;
+  static constexpr MessageKind kKind = MessageKind::kCommandAck;
+  uint8_t command = 0;  // 0..255, the command number answered (its id & 0x1F)
+  uint8_t detail = 0;  // 0..255, data byte 0 of that frame (the action, mode or op; 0 when it had none)
+  bool accepted = false;
+  AckReason reason = AckReason::kAccepted;
+  uint8_t counter = 0;  // 0..255, counts acks, wraps at 256
+};
+
 // Spool valve commands u in [-1, 1] (+ fills, - vents); float32 so lockstep runs stay bit-exact. Bus plant, sent by controller.
 struct ValveCommand {
   static constexpr uint8_t kCommand = 0x10;
@@ -282,6 +313,8 @@ EncodeStatus encode(uint8_t node, const ParamResponse& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, ParamResponse* out);
 EncodeStatus encode(uint8_t node, const OperatorHeartbeat& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, OperatorHeartbeat* out);
+EncodeStatus encode(uint8_t node, const CommandAck& message, CanFrame* out);
+DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, CommandAck* out);
 EncodeStatus encode(uint8_t node, const ValveCommand& message, CanFrame* out);
 DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, ValveCommand* out);
 EncodeStatus encode(uint8_t node, const PressureSample& message, CanFrame* out);
@@ -310,6 +343,7 @@ struct Message {
   ParamRequest param_request;
   ParamResponse param_response;
   OperatorHeartbeat operator_heartbeat;
+  CommandAck command_ack;
   ValveCommand valve_command;
   PressureSample pressure_sample;
   ImuAccel imu_accel;

@@ -6,8 +6,8 @@
 namespace softjoint::protocol {
 
 inline constexpr uint8_t kProtocolVersionMajor = 1;
-inline constexpr uint8_t kProtocolVersionMinor = 0;
-inline constexpr const char* kProtocolVersionString = "1.0";  // DBC VERSION
+inline constexpr uint8_t kProtocolVersionMinor = 1;
+inline constexpr const char* kProtocolVersionString = "1.1";  // DBC VERSION
 inline constexpr uint16_t kParamSchemaVersion = 1;
 
 inline constexpr unsigned kNodeBits = 6;
