@@ -62,14 +62,37 @@ struct Options {
   double tick_timeout_s = 0.0;
   bool quiet = false;
   bool spin = false;  // lockstep: busy-wait on the sockets instead of poll() (see bus_endpoint.hpp)
+  bool help = false;
 };
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: softjoint_controller_node [--realtime] [--system IF] [--plant IF] [--node N]\n"
-               "  [--controller FILE] [--set key=value]... [--telemetry-hz N] [--duration S] [--fifo PRIO]\n"
-               "  [--mlockall] [--trace FILE] [--idle-exit S] [--tick-timeout S] [--quiet] [--spin]\n");
-  return 2;
+constexpr const char* kHelp =
+    "usage: softjoint_controller_node [OPTION]...\n"
+    "The joint's controller (core's JointNode + JointController) on SocketCAN: system bus (operator) and plant I/O\n"
+    "bus (the simulated board's wiring, softjoint_plant_node). Protocol: protocol/PROTOCOL.md.\n"
+    "\n"
+    "  --lockstep          one tick per lockstep_tick frame from the plant node, at its time (default)\n"
+    "  --realtime          its own 1 kHz loop on absolute CLOCK_MONOTONIC deadlines\n"
+    "  --system IF         system bus interface (default vcan0)\n"
+    "  --plant IF          plant I/O bus interface (default vcan1)\n"
+    "  --node N            node id 1..55 (default 1): system-bus ids are N << 5 | command\n"
+    "  --controller FILE   controller parameter file (default sim_host/params/controller_tuned.ini)\n"
+    "  --set KEY=VALUE     override one key of that file (repeatable; keys: controller_config_file.hpp)\n"
+    "  --telemetry-hz N    telemetry_state/control rate, 0..500 (default 100)\n"
+    "  --duration S        realtime: stop after S s (default 0: until SIGINT/SIGTERM)\n"
+    "  --fifo PRIO         realtime: SCHED_FIFO at PRIO (needs the privilege; continues without)\n"
+    "  --mlockall          realtime: lock the memory (mlockall)\n"
+    "  --trace FILE        lockstep: every tick's controller status to FILE (binary, for softjoint_bus_finish)\n"
+    "  --idle-exit S       lockstep: exit once S s of wall time pass without a tick after ticks came\n"
+    "  --tick-timeout S    lockstep: after S s without a tick go on on its own clock (a dead plant then shows as\n"
+    "                      stale sensors and the safe state, as on a board)\n"
+    "  --quiet             no start line and no counters line at exit\n"
+    "  --spin              lockstep: busy-wait on the sockets instead of poll()\n"
+    "  -h, --help          this text\n"
+    "Signals: SIGINT/SIGTERM stop it (counters line on stderr); SIGUSR1 prints the counters line now.\n";
+
+int usage(bool asked = false) {
+  std::fputs(kHelp, asked ? stdout : stderr);
+  return asked ? 0 : 2;
 }
 
 bool parse(int argc, char** argv, Options* o) {
@@ -82,6 +105,7 @@ bool parse(int argc, char** argv, Options* o) {
     };
     std::string v;
     if (a == "--realtime") o->realtime = true;
+    else if (a == "-h" || a == "--help") o->help = true;
     else if (a == "--lockstep") o->realtime = false;
     else if (a == "--mlockall") o->mlock = true;
     else if (a == "--quiet") o->quiet = true;
@@ -141,6 +165,8 @@ class ControllerNode {
         trace_.refusal(closed_loop::Refusal{now_us, action, node_->counters().last_command_status});
       }
     }
+    // Each command's answer goes out at once: a burst of commands would otherwise fill the node's ring.
+    send_system();
   }
   // valve_timeout_ns: lockstep waits for room in a flooded transmit queue (the plant waits for this frame);
   // real time gives up at once (a late valve command is worse than the next tick's).
@@ -149,6 +175,10 @@ class ControllerNode {
     if (node_->valve_command_frame(out, &f) && plant_->send(f, valve_timeout_ns) != hal::CanStatus::kOk) {
       ++tx_failures_;
     }
+    send_system();
+  }
+  void send_system() {
+    proto::CanFrame f;
     while (node_->pop_tx(&f)) {
       if (system_->send(f, 0) != hal::CanStatus::kOk) {
         ++tx_failures_;
@@ -167,12 +197,13 @@ class ControllerNode {
     const joint::ControllerStatus& s = node_->controller().status();
     std::fprintf(stderr,
                  "[controller] ticks %u, frames %u, accepted %u, refused %u, malformed %u, unknown %u, ignored %u, "
-                 "wrong bus %u, params %u (refused %u), tx overflow %u, tx failed %llu, overruns %u; state %s, "
+                 "wrong bus %u, params %u (refused %u), acks %u, odd stops %u, tx overflow %u, tx failed %llu, "
+                 "overruns %u; state %s, "
                  "faults 0x%03x; system rx %llu (socket dropped %u), plant rx %llu (socket dropped %u), "
                  "system tx %llu (heartbeat %llu, telemetry %llu)\n",
                  c.ticks, c.frames_received, c.commands_accepted, c.commands_refused, c.malformed_frames,
                  c.unknown_frames, c.ignored_frames, c.wrong_bus_frames, c.param_requests, c.param_refused,
-                 c.tx_overflows, static_cast<unsigned long long>(tx_failures_), c.overruns,
+                 c.acks_sent, c.odd_emergency_stops, c.tx_overflows, static_cast<unsigned long long>(tx_failures_), c.overruns,
                  joint::to_string(s.state), static_cast<unsigned>(s.latched_faults),
                  static_cast<unsigned long long>(system_received_), system_->error_counters().rx_overflows,
                  static_cast<unsigned long long>(plant_received_), plant_->error_counters().rx_overflows,
@@ -308,6 +339,7 @@ int ControllerNode::run_realtime(uint64_t start_us) {
 int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, &o)) return usage();
+  if (o.help) return usage(true);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGUSR1, on_report_signal);

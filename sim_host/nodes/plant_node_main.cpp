@@ -16,6 +16,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -68,16 +69,47 @@ struct Options {
   bool spin = false;
   std::string slcan;  // lockstep over one SLCAN stream (tcp:HOST:PORT, the emulated board) instead of SocketCAN
   bool pace = false;  // lockstep, but never ahead of the wall clock (an external operator's timeouts are wall time)
+  bool help = false;
 };
 
-int usage() {
-  std::fprintf(stderr,
-               "usage: softjoint_plant_node [--realtime] [--scenario NAME|idle] [--mode mpc4|mpc2|N] [--variant NAME]\n"
-               "  [--duration S] [--system IF] [--plant IF] [--slcan tcp:HOST:PORT] [--node N] [--plant-file F] [--plant-set k=v]...\n"
-               "  [--fault 'TYPE CH START_S DUR_S MAG']... [--seed N] [--out DIR] [--controller-trace FILE] [--exact-log FILE]\n"
-               "  [--raw-log FILE]\n"
-               "  [--csv-decimation N] [--progress S] [--timeout S] [--no-operator] [--spin] [--pace]\n");
-  return 2;
+constexpr const char* kHelp =
+    "usage: softjoint_plant_node [OPTION]...\n"
+    "The simulated joint (sim_host/plant) on SocketCAN: it stands in for the board's wiring on the plant I/O bus\n"
+    "(sensor frames, lockstep ticks, valve commands) and, unless --no-operator, plays a scenario's operator on the\n"
+    "system bus. To drive the joint yourself: --scenario idle --no-operator --pace (what ./softjoint sim runs).\n"
+    "\n"
+    "  --lockstep          per tick: sensors + lockstep_tick, then wait for the valve_command (default;\n"
+    "                      deterministic, as fast as the two processes go)\n"
+    "  --realtime          advance 1 ms per CLOCK_MONOTONIC millisecond with the latest valve command\n"
+    "  --pace              lockstep, never ahead of the wall clock (an outside operator's timeouts are wall\n"
+    "                      time); the progress line says how far behind it is\n"
+    "  --scenario NAME     table1 | fig6 | fig7 | fig8 | steps_short | idle (no operator events; default table1)\n"
+    "  --mode M            the scenario's controller: mpc4 | mpc2 | hold | direct | a ControlMode number\n"
+    "  --variant NAME      the name in the output files (default: the mode)\n"
+    "  --duration S        simulated seconds (default: the scenario's; idle 10)\n"
+    "  --no-operator       send no operator frames: the operator is someone else (cansend, ctl, a script)\n"
+    "  --system IF         system bus interface (default vcan0)\n"
+    "  --plant IF          plant I/O bus interface (default vcan1)\n"
+    "  --slcan tcp:H:P     lockstep over one SLCAN stream (the emulated board) instead of SocketCAN\n"
+    "  --node N            the joint's node id 1..55 (default 1)\n"
+    "  --plant-file F      plant parameters (default sim_host/params/plant_nominal.ini)\n"
+    "  --plant-set K=V     override one plant parameter (repeatable)\n"
+    "  --fault SPEC        'TYPE CH START_S DUR_S MAG' sensor fault injection (repeatable; sim_host/plant/faults.hpp)\n"
+    "  --seed N            plant noise seed (default 1)\n"
+    "  --out DIR           output directory for SCENARIO_VARIANT.csv/.json (default .)\n"
+    "  --controller-trace F  merge the controller node's --trace F into the log (exact controller columns)\n"
+    "  --exact-log FILE    also write the log in hex floats\n"
+    "  --raw-log FILE      write the raw log only (softjoint_bus_finish makes the outputs from it)\n"
+    "  --csv-decimation N  every Nth row in the CSV (default 1)\n"
+    "  --progress S        a progress line every S simulated seconds (default 0: none)\n"
+    "  --timeout S         lockstep: fail when the controller does not answer a tick within S s (default 10)\n"
+    "  --spin              lockstep: busy-wait on the sockets instead of poll()\n"
+    "  -h, --help          this text\n"
+    "SIGINT/SIGTERM end the run early; the logs of the run so far are written as at the end.\n";
+
+int usage(bool asked = false) {
+  std::fputs(kHelp, asked ? stdout : stderr);
+  return asked ? 0 : 2;
 }
 
 bool parse(int argc, char** argv, Options* o) {
@@ -90,6 +122,7 @@ bool parse(int argc, char** argv, Options* o) {
     };
     std::string v;
     if (a == "--realtime") o->realtime = true;
+    else if (a == "-h" || a == "--help") o->help = true;
     else if (a == "--lockstep") o->realtime = false;
     else if (a == "--no-operator") o->operator_events = false;
     else if (a == "--spin") o->spin = true;
@@ -129,10 +162,11 @@ uint8_t mode_number(const std::string& m) {
 // Shows simulated time against wall time on stderr, every `every_s` of simulated time.
 class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
  public:
+  // on_stop: called when a signal arrives (at a tick boundary); it writes the logs and ends the process.
   ProgressEndpoint(closed_loop::ControllerEndpoint* inner, double every_s, double total_s, const std::string& label,
-                   bool pace)
+                   bool pace, std::function<void(uint64_t now_us)> on_stop)
       : inner_(inner), every_us_(static_cast<uint64_t>(every_s * 1e6)), total_s_(total_s), label_(label),
-        pace_(pace) {
+        pace_(pace), on_stop_(std::move(on_stop)) {
     start_ns_ = clock_.now_ns();
   }
   joint::CommandStatus command(const closed_loop::OperatorEvent& e, uint64_t now_us) override {
@@ -141,20 +175,26 @@ class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
   void operator_alive(uint64_t now_us) override { inner_->operator_alive(now_us); }
   joint::TickOutputs tick(const joint::TickInputs& in) override {
     if (g_stop) {
-      // run_lockstep() has no way to stop early, and a paced run would otherwise go on to its duration: a
-      // signal ends the process here, without logs (the supervisor tests stop the plant so).
+      // run_lockstep() has no way to stop early, and a paced run would otherwise go on to its duration: the
+      // logs of the run so far are written here (the rows up to the previous tick) and the process ends.
       std::fprintf(stderr, "[plant %s] stopped by a signal at %.3f s simulated\n", label_.c_str(),
                    static_cast<double>(in.now_us) * 1e-6);
-      std::_Exit(1);
+      on_stop_(in.now_us);
     }
-    if (pace_) hal::sleep_until_ns(start_ns_ + static_cast<int64_t>(in.now_us) * 1000);
+    if (pace_) pace(in.now_us);
     const joint::TickOutputs out = inner_->tick(in);
     if (every_us_ > 0 && in.now_us % every_us_ == 0) {
       const double wall_s = static_cast<double>(clock_.now_ns() - start_ns_) * 1e-9;
       const double sim_s = static_cast<double>(in.now_us) * 1e-6;
       const joint::ControllerStatus st = inner_->status();
-      std::fprintf(stderr, "[plant %s] %6.1f / %.1f s simulated, %6.1f s wall (%.2fx real time), state %s, goal %+.1f deg\n",
-                   label_.c_str(), sim_s, total_s_, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0,
+      char behind[96] = "";
+      if (pace_) {
+        std::snprintf(behind, sizeof behind, ", %.3f s behind the wall clock (at most %.3f s)", wall_s - sim_s,
+                      static_cast<double>(max_behind_ns_) * 1e-9);
+      }
+      std::fprintf(stderr,
+                   "[plant %s] %6.1f / %.1f s simulated, %6.1f s wall (%.2fx real time%s), state %s, goal %+.1f deg\n",
+                   label_.c_str(), sim_s, total_s_, wall_s, wall_s > 0 ? sim_s / wall_s : 0.0, behind,
                    joint::to_string(st.state), static_cast<double>(st.theta_goal_rad) * 57.29577951308232);
     }
     return out;
@@ -166,9 +206,25 @@ class ProgressEndpoint final : public closed_loop::ControllerEndpoint {
   uint64_t every_us_;
   double total_s_;
   std::string label_;
+  // Never ahead of the wall clock, but a sleep only when more than kPaceSlack_ns ahead: a sleep per 1 ms tick
+  // pays a wake-up latency per tick (milliseconds in an emulated VM, which held the pace at 0.13x real time);
+  // a batch of ticks between sleeps keeps the average at the wall clock with a few ms of jitter.
+  void pace(uint64_t now_us) {
+    static constexpr int64_t kPaceSlack_ns = 4000000;
+    const int64_t due_ns = start_ns_ + static_cast<int64_t>(now_us) * 1000;
+    const int64_t ahead_ns = due_ns - clock_.now_ns();
+    if (ahead_ns > kPaceSlack_ns) {
+      hal::sleep_until_ns(due_ns);
+    } else if (-ahead_ns > max_behind_ns_) {
+      max_behind_ns_ = -ahead_ns;
+    }
+  }
+
   bool pace_;
+  std::function<void(uint64_t)> on_stop_;
   hal::MonotonicClock clock_;
   int64_t start_ns_ = 0;
+  int64_t max_behind_ns_ = 0;
 };
 
 // The real-time plant: no waiting for the controller, the latest valve command acts.
@@ -261,11 +317,63 @@ bool run_realtime(const Options& o, const closed_loop::Scenario& sc, const sim::
   return true;
 }
 
+// The run's outputs from its log: the raw log (--raw-log), or the merged trace, CSV, exact log and summary.
+// stopped: a signal ended the run early (the controller's trace, if any, is longer than the log: not merged).
+int write_outputs(const Options& o, const closed_loop::Scenario& sc, closed_loop::RunLog* log_ptr, bool stopped) {
+  closed_loop::RunLog& log = *log_ptr;
+  std::string error;
+  hal::MonotonicClock clock;
+  if (!o.raw_log.empty()) {
+    // The trace merge, CSV, exact log and summary happen in softjoint_bus_finish, from this file.
+    if (!nodes::write_run_log(log, o.raw_log, &error)) {
+      std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
+      return 1;
+    }
+    return 0;
+  }
+  if (!o.controller_trace.empty() && stopped) {
+    std::fprintf(stderr, "softjoint_plant_node: stopped early: the controller trace is not merged\n");
+  } else if (!o.controller_trace.empty()) {
+    // The controller flushes its trace when the bus goes quiet: retry until its last tick is in the file.
+    nodes::Trace trace;
+    bool merged = false;
+    for (int attempt = 0; attempt < 100 && !merged; ++attempt) {
+      if (attempt > 0) hal::sleep_until_ns(clock.now_ns() + 200000000);
+      merged = nodes::read_trace(o.controller_trace, &trace, &error) && nodes::merge_trace(trace, &log, &error);
+    }
+    if (!merged) {
+      std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
+      return 1;
+    }
+  }
+  if (!experiments::make_directories(o.out_dir, &error)) {
+    std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
+    return 1;
+  }
+  const std::string base = o.out_dir + "/" + sc.name + "_" + o.variant;
+  if (!closed_loop::write_log_csv(log, base + ".csv", o.csv_decimation, &error)) {
+    std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
+    return 1;
+  }
+  if (!o.exact_log.empty() && !nodes::write_exact_log(log, o.exact_log, &error)) {
+    std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
+    return 1;
+  }
+  if (o.scenario == "table1" || o.scenario == "steps_short") {
+    double first_step_s = closed_loop::first_step_time_s(closed_loop::table1_sequence());
+    if (o.scenario == "steps_short") first_step_s = 2.0;  // builtin_scenario: initial hold 2 s
+    std::ofstream json(base + ".json");
+    json << nodes::table1_variant_summary(log, first_step_s).dump() << "\n";
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   Options o;
   if (!parse(argc, argv, &o)) return usage();
+  if (o.help) return usage(true);
   if (o.variant.empty()) o.variant = o.mode;
   if (!proto::is_valid_node(static_cast<uint8_t>(o.node)) || o.node > 255) {
     std::fprintf(stderr, "softjoint_plant_node: node id must be 1..55\n");
@@ -343,7 +451,11 @@ int main(int argc, char** argv) {
     hal::CanBus* plant_io_bus = o.slcan.empty() ? static_cast<hal::CanBus*>(&plant_bus) : slcan.plant_bus();
     nodes::BusControllerEndpoint bus(system_bus, plant_io_bus, node, static_cast<int64_t>(o.timeout_s * 1e9));
     bus.set_spin(o.spin);
-    ProgressEndpoint progress(&bus, o.progress_s, sc.duration_s, o.variant, o.pace);
+    ProgressEndpoint progress(&bus, o.progress_s, sc.duration_s, o.variant, o.pace, [&](uint64_t) {
+      const int rc = write_outputs(o, sc, &log, true);
+      std::fprintf(stderr, "[plant %s] %zu ticks logged before the signal\n", o.variant.c_str(), log.rows.size());
+      std::exit(rc);
+    });
     if (!closed_loop::run_lockstep(sc, params, &progress, &log, &error)) {
       std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
       return 1;
@@ -356,45 +468,5 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(bus.frames_sent()),
                  static_cast<double>(clock.now_ns() - t0) * 1e-9);
   }
-  if (!o.raw_log.empty()) {
-    // The trace merge, CSV, exact log and summary happen in softjoint_bus_finish, from this file.
-    if (!nodes::write_run_log(log, o.raw_log, &error)) {
-      std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
-      return 1;
-    }
-    return 0;
-  }
-  if (!o.controller_trace.empty()) {
-    // The controller flushes its trace when the bus goes quiet: retry until its last tick is in the file.
-    nodes::Trace trace;
-    bool merged = false;
-    for (int attempt = 0; attempt < 100 && !merged; ++attempt) {
-      if (attempt > 0) hal::sleep_until_ns(clock.now_ns() + 200000000);
-      merged = nodes::read_trace(o.controller_trace, &trace, &error) && nodes::merge_trace(trace, &log, &error);
-    }
-    if (!merged) {
-      std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
-      return 1;
-    }
-  }
-  if (!experiments::make_directories(o.out_dir, &error)) {
-    std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
-    return 1;
-  }
-  const std::string base = o.out_dir + "/" + sc.name + "_" + o.variant;
-  if (!closed_loop::write_log_csv(log, base + ".csv", o.csv_decimation, &error)) {
-    std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
-    return 1;
-  }
-  if (!o.exact_log.empty() && !nodes::write_exact_log(log, o.exact_log, &error)) {
-    std::fprintf(stderr, "softjoint_plant_node: %s\n", error.c_str());
-    return 1;
-  }
-  if (o.scenario == "table1" || o.scenario == "steps_short") {
-    double first_step_s = closed_loop::first_step_time_s(closed_loop::table1_sequence());
-    if (o.scenario == "steps_short") first_step_s = 2.0;  // builtin_scenario: initial hold 2 s
-    std::ofstream json(base + ".json");
-    json << nodes::table1_variant_summary(log, first_step_s).dump() << "\n";
-  }
-  return 0;
+  return write_outputs(o, sc, &log, false);
 }

@@ -14,3 +14,6 @@ set_tests_properties(protocol_generated_up_to_date protocol_canmatrix_crosscheck
 add_test(NAME protocol_ctl_cli
          COMMAND ${SOFTJOINT_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_ctl.py --tool $<TARGET_FILE:softjoint_frame_text>)
 set_tests_properties(protocol_ctl_cli PROPERTIES LABELS "protocol" TIMEOUT 120)
+# The DBC read by a strict reader (plain decimals only, every signal as the JSON says).
+add_test(NAME protocol_dbc_strict COMMAND ${SOFTJOINT_PY} ${CMAKE_CURRENT_SOURCE_DIR}/test_dbc_strict.py)
+set_tests_properties(protocol_dbc_strict PROPERTIES LABELS "protocol")

@@ -52,12 +52,22 @@ class FakeJoint(threading.Thread):
         ident, data = self.p.encode(name, NODE, **values)
         self.bus.send(can.Message(arbitration_id=ident, data=data, is_extended_id=False))
 
-    def handle(self, name, values):
+    def ack(self, name, detail, reason="accepted"):
+        self.send("command_ack", command=self.p.command_of(name), detail=detail, accepted=int(reason == "accepted"),
+                  reason=reason, counter=0)
+
+    def handle(self, name, values, data):
         self.received.append((name, values))
+        if name in ("emergency_stop", "arm_request", "setpoint", "direct_pressure"):
+            self.ack(name, data[0])
         if name == "arm_request":
             action = self.p.enum_name("ArmAction", int(values["action"]))
             self.state = {"arm": "armed", "disarm": "idle", "clear_faults": "idle"}[action]
         elif name == "set_mode":
+            if self.state == "idle":
+                self.ack(name, data[0], "not_armed")
+                return
+            self.ack(name, data[0])
             self.mode = self.p.enum_name("ControlMode", int(values["mode"]))
         elif name == "setpoint":
             self.goal = values["theta_goal_rad"]
@@ -86,6 +96,8 @@ class FakeJoint(threading.Thread):
                     self.params[pid] = v
             self.send("param_response", op=int(values["op"]), param_id=pid, status=status,
                       value=self.params.get(pid, 0.0))
+            self.ack(name, data[0], {"ok": "accepted", "unknown_id": "unknown_param", "busy_armed": "armed"}.get(
+                status, status))
 
     def run(self):
         next_tx = time.monotonic()
@@ -94,7 +106,7 @@ class FakeJoint(threading.Thread):
             if msg is not None:
                 decoded = self.p.decode(msg.arbitration_id, bytes(msg.data))
                 if decoded and decoded[1] == NODE:
-                    self.handle(decoded[0], decoded[2])
+                    self.handle(decoded[0], decoded[2], bytes(msg.data))
             if time.monotonic() >= next_tx:
                 next_tx += self.period_s
                 self.counter = (self.counter + 1) % 256
@@ -149,6 +161,41 @@ class CtlTest(unittest.TestCase):
         rc, out, _ = self.ctl("disarm")
         self.assertEqual(rc, 0)
         self.assertIn("state=idle", out)
+
+    def test_refusal_is_explained_from_the_acknowledgement(self):
+        rc, _, err = self.ctl("mode", "mpc")  # the fake joint is idle
+        self.assertEqual(rc, 1)
+        self.assertIn("mode: refused: not_armed (the joint is not armed: arm first)", err)
+        rc, _, err = self.ctl("param", "set", "pressure_max_kPa", "500")
+        self.assertEqual(rc, 1)
+        self.assertIn("pressure_max_kPa = 500: refused (out_of_range); limits [10, 138]", err)
+
+    def test_no_acknowledgement_is_an_error(self):
+        self.joint.stop_event.set()
+        self.joint.join(timeout=5)
+        rc, _, err = self._ctl_timeout("set", "--angle-deg", "10", "--stiffness-psig", "5")
+        self.assertEqual(rc, 1)
+        self.assertIn("no command_ack", err)
+
+    def test_arm_hold_keeps_the_operator_heartbeat_and_disarms(self):
+        rc, out, _ = self.ctl("arm", "--hold", "--duration", "0.5")
+        self.assertEqual(rc, 0, out)
+        time.sleep(0.05)
+        names = [name for name, _ in self.joint.received]
+        self.assertGreaterEqual(names.count("operator_heartbeat"), 4)
+        self.assertEqual([n for n in names if n == "arm_request"], ["arm_request", "arm_request"])
+        self.assertEqual(self.joint.state, "idle")
+
+    def test_session_runs_commands_with_the_operator_heartbeat_on(self):
+        rc, out, err = self.ctl("session", "--commands",
+                                "arm; mode mpc; set --angle-deg 30 --stiffness-psig 10; sleep 0.3; mode nope")
+        self.assertEqual(rc, 1, err)  # the last line is not a valid command
+        self.assertIn("> set --angle-deg 30 --stiffness-psig 10", out)
+        self.assertIn("session over: disarm acknowledged", out)
+        self.assertAlmostEqual(self.joint.goal, math.radians(30), delta=1e-4)
+        names = [name for name, _ in self.joint.received]
+        self.assertGreaterEqual(names.count("operator_heartbeat"), 3)
+        self.assertEqual(self.joint.state, "idle")
 
     def test_out_of_range_setpoint_is_refused_before_the_bus(self):
         rc, _, err = self.ctl("set", "--angle-deg", "200", "--stiffness-psig", "10")

@@ -6,13 +6,19 @@ carries rad and kPa.
   ./softjoint ctl mode mpc                  ./softjoint ctl param get command_timeout_s
   ./softjoint ctl stream --duration 5       ./softjoint ctl record --log run.log --csv run.csv --duration 10
   ./softjoint ctl plot run.log --out run.png    ./softjoint ctl keepalive &   (operator heartbeat, 10 Hz)
+  ./softjoint ctl arm --hold                (arm, keep the operator heartbeat going until Ctrl-C, disarm)
+  ./softjoint ctl session < cmds.txt        (one command a line, the operator heartbeat on throughout)
   candump -L vcan0 | ./softjoint ctl decode -
+Every command waits for the joint's command_ack and says why it was refused (the AckReason).
+An armed joint faults after command_timeout_s without an operator_heartbeat: single commands do not keep it; use
+`arm --hold`, `session` or `keepalive &`.
 Bus options: --interface socketcan|slcan|virtual (default socketcan), --channel (default vcan0), --node (default 1).
 Exit status: 0 done (and confirmed by the joint where a reply is expected), 1 no or negative reply, 2 bad usage.
 """
 import argparse
 import math
 import os
+import shlex
 import sys
 import time
 
@@ -22,6 +28,22 @@ from sjproto import PSI_TO_KPA, Protocol, ProtocolError  # noqa: E402
 
 MODES = {"vent": "vent", "hold": "hold_pressures", "mpc": "mpc", "baseline": "baseline",
          "direct": "direct_pressure"}
+
+# What an AckReason means for the operator (protocol/softjoint.json's AckReason; PROTOCOL.md).
+ACK_EXPLAINED = {
+    "fault_latched": "a fault is latched: clear-faults first, once its cause is gone",
+    "not_armed": "the joint is not armed: arm first",
+    "booting": "the joint has not finished booting",
+    "invalid_mode": "not a control mode",
+    "fault_still_active": "the cause of a fault is still present (see the error bits)",
+    "armed": "allowed only while disarmed: disarm first",
+    "out_of_range": "a value outside its limits (param list shows the parameters' limits)",
+    "malformed": "the frame had the wrong length",
+    "unknown_param": "no parameter has that id",
+    "not_integer": "the parameter takes whole numbers only",
+    "read_only": "the parameter is read-only",
+    "bad_op": "not a parameter operation",
+}
 
 
 class Joint:
@@ -83,6 +105,26 @@ class Joint:
                 return decoded[2]
         return None
 
+    def command(self, name, timeout, **values):
+        """Sends a command and returns its command_ack's values (None when none came within timeout)."""
+        ident, data = self.protocol.encode(name, self.node, **values)
+        self.bus.send(self.can.Message(arbitration_id=ident, data=data, is_extended_id=False))
+        command = ident & ((1 << 5) - 1)
+        return self.wait_for("command_ack", timeout,
+                             lambda v: int(v["command"]) == command and int(v["detail"]) == data[0])
+
+
+def ack_ok(p, what, ack, timeout):
+    """True for an accepting ack; otherwise says on stderr why not."""
+    if ack is None:
+        print(f"{what}: no command_ack from the joint within {timeout} s", file=sys.stderr)
+        return False
+    if int(ack["accepted"]):
+        return True
+    reason = p.enum_name("AckReason", int(ack["reason"]))
+    print(f"{what}: refused: {reason} ({ACK_EXPLAINED.get(reason, 'see PROTOCOL.md')})", file=sys.stderr)
+    return False
+
 
 def describe_heartbeat(p, hb):
     errors = int(hb["error_bits"])
@@ -94,7 +136,14 @@ def describe_heartbeat(p, hb):
 
 def cmd_arm_like(args, p, joint):
     action = {"arm": "arm", "disarm": "disarm", "clear-faults": "clear_faults"}[args.command]
-    joint.send("arm_request", action=action)
+    if getattr(args, "hold", False):
+        joint.start_keepalive()  # before the arm: the joint's command timeout starts with it
+    ack = joint.command("arm_request", args.timeout, action=action)
+    if not ack_ok(p, args.command, ack, args.timeout):
+        hb = joint.wait_for("heartbeat", args.timeout)
+        if hb is not None:
+            print(f"{args.command}: the joint: {describe_heartbeat(p, hb)}", file=sys.stderr)
+        return 1
     if args.no_wait:
         return 0
     wanted = {"arm": ("armed", "closed_loop"), "disarm": ("idle",), "clear-faults": ("idle", "armed", "closed_loop")}
@@ -105,17 +154,27 @@ def cmd_arm_like(args, p, joint):
               file=sys.stderr)
         return 1
     print(describe_heartbeat(p, hb))
+    if getattr(args, "hold", False):
+        print(f"holding the joint armed (operator heartbeat every 100 ms) "
+              f"{'for %g s' % args.duration if args.duration else 'until Ctrl-C'}; then disarm", flush=True)
+        try:
+            time.sleep(args.duration if args.duration else 1e9)
+        except KeyboardInterrupt:
+            pass
+        return 0 if ack_ok(p, "disarm", joint.command("arm_request", args.timeout, action="disarm"),
+                           args.timeout) else 1
     return 0
 
 
 def cmd_estop(args, p, joint):
-    joint.send("emergency_stop")
-    print("emergency stop sent")
-    return 0
+    ack = joint.command("emergency_stop", args.timeout)
+    print("emergency stop sent" + (", acknowledged" if ack is not None and int(ack["accepted"]) else ""))
+    return 0 if ack_ok(p, "estop", ack, args.timeout) else 1
 
 
 def cmd_mode(args, p, joint):
-    joint.send("set_mode", mode=MODES[args.mode])
+    if not ack_ok(p, "mode", joint.command("set_mode", args.timeout, mode=MODES[args.mode]), args.timeout):
+        return 1
     if args.no_wait:
         return 0
     want = p.enum_value("ControlMode", MODES[args.mode])
@@ -135,16 +194,17 @@ def stiffness_kpa(args):
 
 def cmd_set(args, p, joint):
     theta = math.radians(args.angle_deg) if args.angle_rad is None else args.angle_rad
-    joint.send("setpoint", theta_goal_rad=theta, stiffness_pressure_kPa=stiffness_kpa(args))
+    ack = joint.command("setpoint", args.timeout, theta_goal_rad=theta, stiffness_pressure_kPa=stiffness_kpa(args))
     print(f"setpoint theta_goal={math.degrees(theta):.3f} deg P_S={stiffness_kpa(args):.2f} kPa")
-    return 0
+    return 0 if ack_ok(p, "set", ack, args.timeout) else 1
 
 
 def cmd_pressure(args, p, joint):
     scale = 1.0 if args.kpa else PSI_TO_KPA
-    joint.send("direct_pressure", pressure_d0_kPa=args.p0 * scale, pressure_d1_kPa=args.p1 * scale)
+    ack = joint.command("direct_pressure", args.timeout, pressure_d0_kPa=args.p0 * scale,
+                        pressure_d1_kPa=args.p1 * scale)
     print(f"direct pressure P_D0={args.p0 * scale:.2f} kPa P_D1={args.p1 * scale:.2f} kPa")
-    return 0
+    return 0 if ack_ok(p, "pressure", ack, args.timeout) else 1
 
 
 def cmd_param(args, p, joint):
@@ -167,7 +227,47 @@ def cmd_param(args, p, joint):
     value = reply["value"]
     shown = f"{int(value)}" if info["type"] != "float32" else f"{value:.7g}"
     print(f"{info['name']} = {shown} {info['unit']}".rstrip() + ("" if status == "ok" else f"  [{status}]"))
+    if status != "ok" and args.param_command == "set":
+        limit = f"[{info['min']}, {info['max']}]" + (" integer" if info["type"] != "float32" else "")
+        print(f"param set {info['name']} = {args.value:g}: refused ({status}); limits {limit}, "
+              f"the joint keeps {shown}", file=sys.stderr)
     return 0 if status == "ok" else 1
+
+
+def cmd_session(args, p, joint):
+    """Commands from stdin (or --commands), one a line, with the operator heartbeat on throughout; disarms at
+    the end. A line 'sleep S' waits S seconds; '#' starts a comment."""
+    joint.start_keepalive()
+    lines = args.commands.split(";") if args.commands is not None else sys.stdin
+    parser = build_parser()
+    failures = 0
+    try:
+        for line in lines:
+            words = shlex.split(line, comments=True)
+            if not words:
+                continue
+            print(f"> {' '.join(words)}", flush=True)
+            if words[0] == "sleep" and len(words) == 2:
+                time.sleep(float(words[1]))
+                continue
+            try:
+                sub = parser.parse_args(["--timeout", str(args.timeout), *words])
+            except SystemExit:
+                failures += 1
+                continue
+            if sub.command not in ONLINE or sub.command in ("session", "keepalive"):
+                print(f"session: '{words[0]}' is not a session command", file=sys.stderr)
+                failures += 1
+                continue
+            sub.node = args.node
+            rc = ONLINE[sub.command](sub, p, joint)
+            failures += rc != 0
+            sys.stdout.flush()
+    except KeyboardInterrupt:
+        pass
+    ack = joint.command("arm_request", args.timeout, action="disarm")
+    print("session over: disarm " + ("acknowledged" if ack is not None and int(ack["accepted"]) else "not confirmed"))
+    return 1 if failures else 0
 
 
 def cmd_version(args, p, joint):
@@ -297,6 +397,12 @@ def build_parser():
                        ("clear-faults", "clear latched faults")):
         s = sub.add_parser(name, help=text)
         s.add_argument("--no-wait", action="store_true", help="do not wait for the heartbeat to confirm")
+        if name == "arm":
+            s.add_argument("--hold", action="store_true",
+                           help="keep the operator heartbeat going until Ctrl-C (or --duration), then disarm")
+            s.add_argument("--duration", type=float, default=None, help="with --hold: seconds to hold")
+    s = sub.add_parser("session", help="run commands from stdin (one a line) with the operator heartbeat on")
+    s.add_argument("--commands", default=None, help="the commands, ';'-separated, instead of stdin")
     sub.add_parser("estop", help="emergency stop")
     s = sub.add_parser("mode", help="select the controller")
     s.add_argument("mode", choices=sorted(MODES))
@@ -346,7 +452,8 @@ def build_parser():
 
 ONLINE = {"arm": cmd_arm_like, "disarm": cmd_arm_like, "clear-faults": cmd_arm_like, "estop": cmd_estop,
           "mode": cmd_mode, "set": cmd_set, "pressure": cmd_pressure, "param": cmd_param, "version": cmd_version,
-          "status": cmd_status, "stream": cmd_stream, "record": cmd_record, "keepalive": cmd_keepalive}
+          "status": cmd_status, "stream": cmd_stream, "record": cmd_record, "keepalive": cmd_keepalive,
+          "session": cmd_session}
 OFFLINE = {"csv": cmd_csv, "plot": cmd_plot, "decode": cmd_decode}
 
 

@@ -63,6 +63,7 @@ void JointApp::drain_system_frames(uint64_t now_us) {
     const uint32_t refused_before = node_.counters().param_refused;
     node_.on_system_frame(f, now_us);
     note_param_set(f, refused_before);
+    send_system_frames();  // each command's answer at once: a burst would otherwise fill the node's ring
   }
 }
 
@@ -81,6 +82,11 @@ void JointApp::send_frames(const joint::TickOutputs& out) {
   if (node_.valve_command_frame(out, &f)) {
     port_->send_plant_frame(f);  // a real board has no plant bus: refused there, not counted
   }
+  send_system_frames();
+}
+
+void JointApp::send_system_frames() {
+  protocol::CanFrame f;
   while (node_.pop_tx(&f)) {
     if (!port_->send_system_frame(f)) ++stats_.tx_dropped;
   }

@@ -14,6 +14,10 @@
       unless that sequence matches REGEX (re.fullmatch).
   candump_check.py theta LOG [--from T] [--to T] [--node N]
       Prints the last telemetry theta (rad) in the window.
+  candump_check.py acks LOG [--from T] [--to T] [--node N] [--expect-reason NAME]...
+      Every operator command to the node in the window (emergency_stop, arm_request, set_mode, setpoint,
+      direct_pressure, param_request; any length) has its command_ack after it (same command and data byte 0),
+      and every param_request a param_response. Prints the refusals by AckReason; each --expect-reason must occur.
 Times are candump's (seconds since the epoch, as `date +%s.%N` prints them). Exit 1 when a check fails.
 """
 import argparse
@@ -24,8 +28,11 @@ import struct
 import sys
 
 HEARTBEAT, TELEMETRY_STATE, TELEMETRY_CONTROL, VERSION_REPLY, PARAM_RESPONSE = 0x01, 0x07, 0x08, 0x0A, 0x0C
+COMMAND_ACK, PARAM_REQUEST = 0x0E, 0x0B
+ACKED_COMMANDS = (0x02, 0x03, 0x04, 0x05, 0x06, PARAM_REQUEST)
 VALVE_COMMAND = 0x10
-JOINT_SENT = (HEARTBEAT, TELEMETRY_STATE, TELEMETRY_CONTROL, VERSION_REPLY, PARAM_RESPONSE)
+JOINT_SENT = (HEARTBEAT, TELEMETRY_STATE, TELEMETRY_CONTROL, VERSION_REPLY, PARAM_RESPONSE, COMMAND_ACK)
+SPEC = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "protocol", "softjoint.json")
 LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-Fa-f]{3})#([0-9A-Fa-f]*)$")
 
 
@@ -138,6 +145,45 @@ def theta(args):
     return 0
 
 
+def acks(args):
+    import json
+    with open(SPEC, encoding="utf-8") as f:
+        reasons = {v: k for k, v in json.load(f)["enums"]["AckReason"]["values"].items()}
+    frames = window(args)
+    node = args.node
+    pending, missing, refused, params_waiting, commands = [], [], {}, 0, 0
+    for t, _, ident, data in frames:
+        if ident >> 5 != node:
+            continue
+        cmd = ident & 0x1F
+        if cmd in ACKED_COMMANDS:
+            commands += 1
+            pending.append((t, cmd, data[0] if data else 0, data))
+            params_waiting += cmd == PARAM_REQUEST
+        elif cmd == COMMAND_ACK and len(data) == 8:
+            match = next((p for p in pending if p[1] == data[0] and p[2] == data[1]), None)
+            if match is None:
+                missing.append(f"an ack at {t:.6f} for command 0x{data[0]:02X} that was not sent")
+                continue
+            pending.remove(match)
+            if not data[2] & 1:
+                name = reasons.get(data[3], str(data[3]))
+                refused[name] = refused.get(name, 0) + 1
+        elif cmd == PARAM_RESPONSE:
+            params_waiting -= 1
+    missing += [f"no ack for {node << 5 | c:03X}#{d.hex().upper()} sent at {t:.6f}" for t, c, _, d in pending]
+    if params_waiting:
+        missing.append(f"{params_waiting} param_request(s) without a param_response")
+    for r in args.expect_reason or []:
+        if r not in refused:
+            missing.append(f"no refusal with reason {r}")
+    print(f"{commands} commands, {commands - len(pending)} acknowledged; refused: "
+          + (", ".join(f"{k} {v}" for k, v in sorted(refused.items())) or "none"))
+    for m in missing[:20]:
+        print(f"FAILED: {m}")
+    return 1 if missing else 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -145,13 +191,14 @@ def main():
     a.add_argument("dir")
     a.add_argument("--node", type=int, default=1)
     a.set_defaults(run=account)
-    for name, run in (("states", states), ("theta", theta)):
+    for name, run in (("states", states), ("theta", theta), ("acks", acks)):
         s = sub.add_parser(name)
         s.add_argument("log")
         s.add_argument("--from", type=float, default=None)
         s.add_argument("--to", type=float, default=None)
         s.add_argument("--node", type=int, default=1)
         s.add_argument("--expect", default=None)
+        s.add_argument("--expect-reason", action="append", default=None)
         s.set_defaults(run=run)
     args = p.parse_args()
     return args.run(args)

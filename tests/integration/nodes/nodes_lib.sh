@@ -4,6 +4,7 @@
 # heartbeat, telemetry and valve commands with can-utils, as an operator would. Node 1 throughout:
 #   021 heartbeat (joint)   022 emergency_stop   023 arm_request (00 disarm, 01 arm, 02 clear_faults)
 #   024 set_mode (01 hold, 02 mpc)   025 setpoint   027 telemetry_state (joint)   02D operator_heartbeat
+#   02E command_ack (joint: the answer to every command)
 #   030 valve_command (controller, plant bus)
 # The caller sets: bin (the nodes' binaries), out (the output directory); and `set -uo pipefail`.
 #

@@ -71,6 +71,7 @@ class JointApp {
   void drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us);
   void drain_system_frames(uint64_t now_us);
   void send_frames(const joint::TickOutputs& out);
+  void send_system_frames();
   void note_param_set(const protocol::CanFrame& frame, uint32_t refused_before);
 
   BoardPort* port_;
