@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include "softjoint/joint/firmware_limits.hpp"
 
 namespace softjoint::closed_loop {
 namespace {
@@ -314,6 +315,46 @@ std::string format_controller_config(const ControllerConfig& config) {
 
 std::string controller_params_path(const std::string& file_name) {
   return std::string(SOFTJOINT_PARAMS_DIR) + "/" + file_name;
+}
+
+namespace {
+
+// "KEY = VALUE UNIT is outside (LO, HI] UNIT (the firmware's limit)" when the value breaks the bounds; "" otherwise.
+std::string breaks(const char* key, double value, double lo, bool lo_open, double hi, const char* unit) {
+  const bool ok = std::isfinite(value) && (lo_open ? value > lo : value >= lo) && value <= hi;
+  if (ok) return "";
+  char text[256];
+  std::snprintf(text, sizeof text, "%s = %g %s is outside %c%g, %g] %s (the firmware's compiled limit)", key, value,
+                unit, lo_open ? '(' : '[', lo, hi, unit);
+  return text;
+}
+
+}  // namespace
+
+std::string describe_config_error(const joint::ControllerConfig& c, joint::ConfigError error) {
+  using L = joint::FirmwareLimits;
+  const double max_p = static_cast<double>(L::kMaxPressure_kPa), max_a = static_cast<double>(L::kMaxAbsAngle_rad);
+  std::string why;
+  auto first = [&why](const std::string& s) {
+    if (why.empty()) why = s;
+  };
+  if (error == joint::ConfigError::kSupervisor) {
+    first(breaks("supervisor.command_timeout_s", static_cast<double>(c.supervisor.command_timeout_s), 0.0, true,
+                 static_cast<double>(L::kMaxCommandTimeout_s), "s"));
+    first(breaks("supervisor.max_sensor_age_s", static_cast<double>(c.supervisor.max_sensor_age_s), 0.0, true,
+                 static_cast<double>(L::kMaxSensorAge_s), "s"));
+    first(breaks("supervisor.over_pressure_kPa", static_cast<double>(c.supervisor.over_pressure_kPa), 0.0, true,
+                 static_cast<double>(L::kOverPressure_kPa), "kPa"));
+  } else if (error == joint::ConfigError::kLimits) {
+    first(breaks("mpc_limit.pressure_min_kPa", c.mpc_limits.pressure_min_kPa, 0.0, false, max_p, "kPa"));
+    first(breaks("mpc_limit.pressure_max_kPa", c.mpc_limits.pressure_max_kPa, 0.0, false, max_p, "kPa"));
+    first(breaks("mpc_limit.theta_min_rad", c.mpc_limits.theta_min_rad, -max_a, false, max_a, "rad"));
+    first(breaks("mpc_limit.theta_max_rad", c.mpc_limits.theta_max_rad, -max_a, false, max_a, "rad"));
+    first(breaks("stiffness.pressure_min_kPa", c.stiffness_limits.pressure_min_kPa, 0.0, false, max_p, "kPa"));
+    first(breaks("stiffness.pressure_max_kPa", c.stiffness_limits.pressure_max_kPa, 0.0, false, max_p, "kPa"));
+  }
+  const std::string what = joint::to_string(error);
+  return why.empty() ? what : what + ": " + why;
 }
 
 }  // namespace softjoint::closed_loop

@@ -55,6 +55,11 @@ bool load_controller_config_text(const std::string& text, const std::string& sou
 // the same configuration (the runner writes it beside each run's logs).
 std::string format_controller_config(const joint::ControllerConfig& config);
 
+// Why JointController::configure() refused `config` with `error`, naming the key, its value and the limit it broke
+// where the check is one of a single key against a compiled firmware limit (the supervisor's and the MPC's
+// limits); otherwise the ConfigError's text.
+std::string describe_config_error(const joint::ControllerConfig& config, joint::ConfigError error);
+
 // sim_host/params/<name> in the source tree (absolute path fixed at configure time).
 std::string controller_params_path(const std::string& file_name);
 

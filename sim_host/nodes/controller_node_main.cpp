@@ -366,7 +366,8 @@ int main(int argc, char** argv) {
   const joint::ConfigError ce = node->boot(config, settings);
   if (ce != joint::ConfigError::kOk) {
     // The joint still comes up (in fault, kFaultInvalidParameters), as a board would.
-    std::fprintf(stderr, "softjoint_controller_node: configuration refused: %s\n", joint::to_string(ce));
+    std::fprintf(stderr, "softjoint_controller_node: configuration refused (%s): %s\n", o.controller_file.c_str(),
+                 closed_loop::describe_config_error(config, ce).c_str());
   }
   hal::SocketCanBus system, plant;
   hal::CanStatus s = system.open(o.system_if.c_str());

@@ -19,8 +19,16 @@ if [ -s "$run/timeout_s" ]; then
   # Like coreutils timeout on the host: the command gets SIGTERM, then SIGKILL 5 s later, and rc is 124.
   timeout_cmd=(timeout -k 5 "$(cat "$run/timeout_s")")
 fi
-"${timeout_cmd[@]}" /bin/bash "$run/cmd.sh" >>"$run/stdout" 2>>"$run/stderr" </dev/null
-rc=$?
+if [ -e "$run/stdin_forward" ]; then
+  # The host appends its terminal's input to $run/stdin (vm.sh, SOFTJOINT_VCAN_STDIN=1).
+  "${timeout_cmd[@]}" /bin/bash "$run/cmd.sh" >>"$run/stdout" 2>>"$run/stderr" \
+    < <(exec tail -c +1 -s 0.1 -F "$run/stdin" 2>/dev/null)
+  rc=$?
+  kill "$!" 2>/dev/null
+else
+  "${timeout_cmd[@]}" /bin/bash "$run/cmd.sh" >>"$run/stdout" 2>>"$run/stderr" </dev/null
+  rc=$?
+fi
 echo "guest: done rc=$rc $(cut -d' ' -f1 /proc/uptime)"
 # Write then rename: the host never reads a half-written status.
 echo "$rc" >"$run/rc.tmp" && mv "$run/rc.tmp" "$run/rc"

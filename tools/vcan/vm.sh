@@ -97,6 +97,13 @@ qemu_args=(
   -fsdev "local,id=hostroot,path=/,security_model=$security_model,multidevs=remap"
   -device virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot
 )
+if [ "${SOFTJOINT_VCAN_STDIN:-0}" = 1 ]; then
+  # This terminal's input goes to CMD's stdin through a file the guest follows (./softjoint sim --shell).
+  : >"$run/stdin"
+  : >"$run/stdin_forward"
+  cat >>"$run/stdin" &
+  tail_pids+=($!)
+fi
 qemu-system-x86_64 "${qemu_args[@]}" </dev/null >"$run/qemu.log" 2>&1 &
 qemu_pid=$!
 # Live output: the guest appends to the files on the shared root; tail follows them until qemu exits

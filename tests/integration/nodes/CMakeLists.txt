@@ -29,3 +29,10 @@ set_tests_properties(integration.nodes_demo_path integration.nodes_can_utils int
 
 # The nodes' files and helpers without a bus (raw run log, controller trace, latency histogram).
 softjoint_add_unit_test(NAME nodes_files_test SOURCES nodes_files_test.cpp LIBS softjoint_nodes)
+
+# The README's "Drive it yourself" script as printed, through `./softjoint sim --` (one VM boot; it also tests
+# the sim verb). Uses the host-release nodes, which sim builds.
+add_test(NAME integration.readme_drive_it_yourself
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_drive_test.sh ${nodes_softjoint} ${CMAKE_CURRENT_BINARY_DIR}/readme)
+set_tests_properties(integration.readme_drive_it_yourself PROPERTIES LABELS integration TIMEOUT 480
+                     RESOURCE_LOCK softjoint_vcan_vm)

@@ -17,7 +17,11 @@
   candump_check.py acks LOG [--from T] [--to T] [--node N] [--expect-reason NAME]...
       Every operator command to the node in the window (emergency_stop, arm_request, set_mode, setpoint,
       direct_pressure, param_request; any length) has its command_ack after it (same command and data byte 0),
-      and every param_request a param_response. Prints the refusals by AckReason; each --expect-reason must occur.
+      and every param_request a param_response. Prints the refusals by AckReason; each --expect-reason must occur;
+      --all-accepted: none may be refused.
+  candump_check.py reach LOG --theta-deg D [--tol-deg T] [--stiffer] [--node N]
+      The telemetry theta came within T deg of D while closed loop (heartbeat state 3); prints when. --stiffer:
+      afterwards, still near D, both bladder pressures rose by 5 kPa or more (a stiffer setpoint took effect).
 Times are candump's (seconds since the epoch, as `date +%s.%N` prints them). Exit 1 when a check fails.
 """
 import argparse
@@ -174,6 +178,8 @@ def acks(args):
     missing += [f"no ack for {node << 5 | c:03X}#{d.hex().upper()} sent at {t:.6f}" for t, c, _, d in pending]
     if params_waiting:
         missing.append(f"{params_waiting} param_request(s) without a param_response")
+    if args.all_accepted and refused:
+        missing.append("refusals: " + ", ".join(sorted(refused)))
     for r in args.expect_reason or []:
         if r not in refused:
             missing.append(f"no refusal with reason {r}")
@@ -184,6 +190,30 @@ def acks(args):
     return 1 if missing else 0
 
 
+def reach(args):
+    state, reached, p_at_reach, stiffer = None, None, None, False
+    for t, _, ident, data in window(args):
+        if ident == args.node << 5 | HEARTBEAT and data:
+            state = data[0]
+        elif ident == args.node << 5 | TELEMETRY_STATE and len(data) == 8 and state == 3:
+            theta_deg = struct.unpack("<h", data[0:2])[0] * 1e-4 * 57.29577951308232
+            p0, p1 = (x * 0.01 for x in struct.unpack("<hh", data[4:8]))
+            near = abs(theta_deg - args.theta_deg) <= args.tol_deg
+            if near and reached is None:
+                reached, p_at_reach = t, (p0, p1)
+                print(f"theta {theta_deg:.2f} deg at {t:.3f} (P0 {p0:.1f}, P1 {p1:.1f} kPa)")
+            elif near and reached is not None and min(p0 - p_at_reach[0], p1 - p_at_reach[1]) >= 5.0 and not stiffer:
+                stiffer = True
+                print(f"stiffer at {t:.3f}: P0 {p0:.1f}, P1 {p1:.1f} kPa at theta {theta_deg:.2f} deg")
+    if reached is None:
+        print(f"FAILED: theta never within {args.tol_deg} deg of {args.theta_deg} deg in closed loop")
+        return 1
+    if args.stiffer and not stiffer:
+        print("FAILED: the bladder pressures did not rise at that angle (no stiffer setpoint seen)")
+        return 1
+    return 0
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="command", required=True)
@@ -191,7 +221,7 @@ def main():
     a.add_argument("dir")
     a.add_argument("--node", type=int, default=1)
     a.set_defaults(run=account)
-    for name, run in (("states", states), ("theta", theta), ("acks", acks)):
+    for name, run in (("states", states), ("theta", theta), ("acks", acks), ("reach", reach)):
         s = sub.add_parser(name)
         s.add_argument("log")
         s.add_argument("--from", type=float, default=None)
@@ -199,6 +229,10 @@ def main():
         s.add_argument("--node", type=int, default=1)
         s.add_argument("--expect", default=None)
         s.add_argument("--expect-reason", action="append", default=None)
+        s.add_argument("--all-accepted", action="store_true")
+        s.add_argument("--theta-deg", type=float, default=0.0)
+        s.add_argument("--tol-deg", type=float, default=1.0)
+        s.add_argument("--stiffer", action="store_true")
         s.set_defaults(run=run)
     args = p.parse_args()
     return args.run(args)
