@@ -25,21 +25,22 @@ capture=$!
 "$bin/softjoint_controller_node" --lockstep --node "$node" "${sets[@]}" >"$out/controller.txt" 2>&1 &
 ctl=$!
 for _ in $(seq 600); do grep -q '^\[controller\] node' "$out/controller.txt" && break; sleep 0.05; done
-"$bin/softjoint_plant_node" --pace --scenario idle --no-operator --duration 1000000 --progress 10 --node "$node" \
+# The plant keeps its log in memory (about 150 bytes a simulated millisecond): 20 minutes unless DURATION says.
+sim_s=1200; [ "$duration" != 0 ] && sim_s="$duration"
+"$bin/softjoint_plant_node" --pace --scenario idle --no-operator --duration "$sim_s" --progress 10 --node "$node" \
   --variant sim --out "$out" >"$out/plant.txt" 2>&1 &
 plant=$!
 hb="$(printf '%03X' $(( node << 5 | 1 )))"
-if ! candump -n 1 -T 60000 "vcan0,$hb:7FF" >/dev/null 2>&1; then
+# (candump -T exits 0 on its timeout too: what counts is a frame on its output.)
+if [ -z "$(candump -n 1 -T 60000 "vcan0,$hb:7FF" 2>/dev/null)" ]; then
   say "no heartbeat from the joint within 60 s"; cat "$out/controller.txt" "$out/plant.txt" >&2; exit 1
 fi
 say "up: the joint (node $node) on vcan0, its plant on vcan1, at wall-clock pace; logs in $out"
 status=0
 if [ "$#" -gt 0 ]; then
   SOFTJOINT_SIM_OUT="$out" "$@"; status=$?
-elif [ "$duration" != 0 ]; then
-  sleep "$duration"
 else
-  say "Ctrl-C stops it"; while kill -0 "$plant" 2>/dev/null; do sleep 1; done
+  say "Ctrl-C stops it (or the end of the $sim_s s simulated)"; while kill -0 "$plant" 2>/dev/null; do sleep 1; done
 fi
 stop
 grep '^\[plant' "$out/plant.txt" | tail -n 2 >&2
