@@ -10,13 +10,11 @@ Standard library only.
 """
 import argparse
 import decimal
-import difflib
 import json
 import math
 import os
 import re
 import sys
-import tempfile
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SPEC = os.path.join(ROOT, "protocol", "softjoint.json")
@@ -709,6 +707,9 @@ def main():
         spec = annotate(json.load(f))
     files = generate(spec)
     if args.check:
+        import difflib  # here, not at the top: tools/ctl imports this file for annotate() and should start fast
+        import tempfile
+
         with tempfile.TemporaryDirectory() as tmp:
             write_all(files, tmp)  # regenerate into a temp dir, as the firmware build never does
             stale = []

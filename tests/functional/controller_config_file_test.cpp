@@ -104,6 +104,21 @@ TEST(ControllerConfigFile, FormatLoadsBackToTheSameConfiguration) {
   EXPECT_EQ(b.mpc_weights.pressure_per_kPa2, 0.0123);
 }
 
+TEST(ControllerConfigFile, ConfigErrorsNameTheKeyTheValueAndTheLimit) {
+  joint::ControllerConfig c;
+  c.supervisor.max_sensor_age_s = 0.25f;
+  EXPECT_EQ(describe_config_error(c, joint::ConfigError::kSupervisor),
+            "supervisor parameters invalid: supervisor.max_sensor_age_s = 0.25 s is outside (0, 0.005] s "
+            "(the firmware's compiled limit)");
+  c = joint::ControllerConfig{};
+  c.mpc_limits.pressure_max_kPa = 200.0;
+  EXPECT_EQ(describe_config_error(c, joint::ConfigError::kLimits),
+            "a limit exceeds the firmware's compiled limits: mpc_limit.pressure_max_kPa = 200 kPa is outside "
+            "[0, 138] kPa (the firmware's compiled limit)");
+  // Nothing single to blame: the error's own text.
+  EXPECT_EQ(describe_config_error(joint::ControllerConfig{}, joint::ConfigError::kPid), "PID parameters invalid");
+}
+
 TEST(ControllerConfigFile, KeyTableHasTheEightRequiredModelKeys) {
   int required = 0;
   for (const ConfigKey& k : controller_config_keys()) required += k.required ? 1 : 0;
