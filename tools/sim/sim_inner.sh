@@ -22,12 +22,15 @@ trap stop EXIT
 : >"$out/controller.txt"; : >"$out/plant.txt"
 (cd "$out" && rm -f candump-*.log && exec candump -l vcan0) >/dev/null 2>&1 &
 capture=$!
-"$bin/softjoint_controller_node" --lockstep --node "$node" "${sets[@]}" >"$out/controller.txt" 2>&1 &
+# SOFTJOINT_SIM_SPIN=1: both nodes busy-wait on their sockets instead of sleeping in poll() (each wake-up costs
+# the emulated VM a lot; spinning wants a core per node).
+spin=(); [ "${SOFTJOINT_SIM_SPIN:-0}" = 1 ] && spin=(--spin)
+"$bin/softjoint_controller_node" --lockstep --node "$node" "${spin[@]}" "${sets[@]}" >"$out/controller.txt" 2>&1 &
 ctl=$!
 for _ in $(seq 600); do grep -q '^\[controller\] node' "$out/controller.txt" && break; sleep 0.05; done
 # The plant keeps its log in memory (about 150 bytes a simulated millisecond): 20 minutes unless DURATION says.
 sim_s=1200; [ "$duration" != 0 ] && sim_s="$duration"
-"$bin/softjoint_plant_node" --pace --scenario idle --no-operator --duration "$sim_s" --progress 10 --node "$node" \
+"$bin/softjoint_plant_node" --pace "${spin[@]}" --scenario idle --no-operator --duration "$sim_s" --progress 10 --node "$node" \
   --variant sim --out "$out" >"$out/plant.txt" 2>&1 &
 plant=$!
 hb="$(printf '%03X' $(( node << 5 | 1 )))"

@@ -21,10 +21,12 @@ if [ -s "$run/timeout_s" ]; then
 fi
 if [ -e "$run/stdin_forward" ]; then
   # The host appends its terminal's input to $run/stdin (vm.sh, SOFTJOINT_VCAN_STDIN=1).
-  "${timeout_cmd[@]}" /bin/bash "$run/cmd.sh" >>"$run/stdout" 2>>"$run/stderr" \
-    < <(exec tail -c +1 -s 0.1 -F "$run/stdin" 2>/dev/null)
+  exec {stdin_fd}< <(exec tail -c +1 -s 0.1 -F "$run/stdin" 2>/dev/null)
+  tail_pid="${!:-}"
+  "${timeout_cmd[@]}" /bin/bash "$run/cmd.sh" >>"$run/stdout" 2>>"$run/stderr" <&"$stdin_fd"
   rc=$?
-  kill "$!" 2>/dev/null
+  exec {stdin_fd}<&-
+  [ -n "$tail_pid" ] && kill "$tail_pid" 2>/dev/null
 else
   "${timeout_cmd[@]}" /bin/bash "$run/cmd.sh" >>"$run/stdout" 2>>"$run/stderr" </dev/null
   rc=$?

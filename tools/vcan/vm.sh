@@ -101,7 +101,9 @@ if [ "${SOFTJOINT_VCAN_STDIN:-0}" = 1 ]; then
   # This terminal's input goes to CMD's stdin through a file the guest follows (./softjoint sim --shell).
   : >"$run/stdin"
   : >"$run/stdin_forward"
-  cat >>"$run/stdin" &
+  # (a background job's stdin would be /dev/null: hand it this one explicitly, through another descriptor)
+  exec {stdin_fd}<&0
+  cat <&"$stdin_fd" >>"$run/stdin" &
   tail_pids+=($!)
 fi
 qemu-system-x86_64 "${qemu_args[@]}" </dev/null >"$run/qemu.log" 2>&1 &
