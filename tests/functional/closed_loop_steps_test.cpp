@@ -2,11 +2,8 @@
 // 30 deg, shortened holds), through the same runner as the experiments. Asserts the joint reaches each goal,
 // latches no fault, and that two runs with the same seed give bit-identical logs.
 //
-// KNOWN LIMITATION (issue 4 item 4 report): with this controller the result depends on the seed. With seeds 1
-// and 7 the joint Kalman filter's gyro-bias estimate runs off during the first fast motions (-6 .. -10 deg/s
-// against a true bias of about 1 deg/s) and the innovation gates then refuse the samples that would pull it
-// back, so the angle estimate drifts by 20-50 deg. Seed 3 is one where it does not; the test guards that run
-// (and the loop's determinism) until the filter is fixed, after which any seed should pass.
+// Seed 3, as before (the earlier filter lost the angle with seeds 1 and 7; the 7-state filter of issue 10 does
+// not). What remains seed-dependent is the accelerometer's bias, which the estimate and so the held angle carry.
 
 #include <gtest/gtest.h>
 
@@ -51,11 +48,10 @@ TEST(ClosedLoopSteps, ReachesTheGoalsWithoutFaultsAndIsDeterministic) {
   EXPECT_TRUE(closed_loop::write_log_csv(a, csv, 1, &error)) << error;
   EXPECT_TRUE(a.refusals.empty());
   EXPECT_EQ(faults_seen(a), 0);
-  // At the end of each hold (mean over its last 0.3 s) the joint is within the bound of its goal. The bound is
-  // the steady-state accuracy the tuned controller reaches on the nominal plant (no integral action: the
-  // identified plane's error at the goal remains): measured with the float32 MPC, -5.0 deg at the 0 deg hold, so
-  // 6 deg. Offset-free action would tighten it.
-  const double bound_rad = 6.0 * kDeg_rad;
+  // At the end of each hold (mean over its last 0.3 s) the joint is within the bound of its goal. Offset-free
+  // action removes the model's error; what is left is the estimate's (seed 3's accelerometer bias) and the
+  // short 2.5 s holds: measured -0.01, -0.42 and -0.71 deg, so 1 deg (it was 6 deg without offset-free action).
+  const double bound_rad = 1.0 * kDeg_rad;
   const double ends_s[] = {0.1 + 1.5, 0.1 + 4.0, 0.1 + 6.5};
   const double goals_rad[] = {-30.0 * kDeg_rad, 0.0, 30.0 * kDeg_rad};
   for (int i = 0; i < 3; ++i) {
