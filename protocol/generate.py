@@ -365,7 +365,8 @@ def gen_encode_signal(spec, sig):
         return (
             f"  {{\n    int64_t raw = 0;\n"
             f"    const EncodeStatus s = detail::scale_to_raw(message.{n}, {flit(sig['min'])}, {flit(sig['max'])}, "
-            f"{flit(sig['inv_factor'])}, {flit(sig['offset'])}, {sig['raw_min']}, {sig['raw_max']}, &raw);\n"
+            f"{flit(sig['factor'])}, {flit(sig['inv_factor'])}, {flit(sig['offset'])}, {sig['raw_min']}, "
+            f"{sig['raw_max']}, &raw);\n"
             f"    if (s != EncodeStatus::kOk) return s;\n"
             f"    detail::put_bits(&payload, {st}, {b}, static_cast<uint64_t>(raw));\n  }}\n"
         )

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace softjoint::closed_loop {
@@ -191,9 +192,17 @@ bool set_controller_config_value(ControllerConfig* config, const std::string& ke
       }
       if (f->kind == Kind::kDouble) {
         f->d(*config) = d;
-      } else {
-        f->f(*config) = static_cast<float>(d);
+        return true;
       }
+      // Narrowed only what float holds: beyond its range the cast is undefined (and would be written back as
+      // inf), and a value that flushes to zero or to a subnormal would be lost.
+      const double magnitude = std::fabs(d);
+      if (magnitude > static_cast<double>(std::numeric_limits<float>::max()) ||
+          (d != 0.0 && magnitude < static_cast<double>(std::numeric_limits<float>::min()))) {
+        *error = "'" + key + "' is a float: " + value + " is outside its range";
+        return false;
+      }
+      f->f(*config) = static_cast<float>(d);
       return true;
     }
     case Kind::kInt: {

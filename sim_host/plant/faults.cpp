@@ -86,7 +86,9 @@ bool parse_fault(const std::string& text, FaultEvent* out, std::string* error) {
     return false;
   }
   double ch = 0.0;
-  if (!parse_double(channel, &ch) || ch != std::floor(ch) || !parse_double(start, &f.start_s) ||
+  // The channel is range-checked before it is narrowed to int (validate_fault checks it against the plant).
+  if (!parse_double(channel, &ch) || ch != std::floor(ch) || std::fabs(ch) > 1000.0 ||
+      !parse_double(start, &f.start_s) ||
       !parse_double(duration, &f.duration_s) || !parse_double(magnitude, &f.magnitude)) {
     *error = "fault '" + text + "': channel must be an integer and times/magnitude numbers";
     return false;

@@ -29,6 +29,35 @@ TEST(ControllerConfigFile, LoadsTheModelAndKeepsDefaultsElsewhere) {
   EXPECT_EQ(c.pid.kp_per_kPa, defaults.pid.kp_per_kPa);
 }
 
+// Issue 13, defect 5: a finite double beyond float's range was narrowed to +inf (undefined behaviour), written
+// back as "inf", and the file did not load again. Every float key refuses it; tiny values that would flush to 0
+// are refused as well (the value would be lost).
+TEST(ControllerConfigFile, FloatKeysRefuseValuesFloatCannotHold) {
+  for (const ConfigKey& k : controller_config_keys()) {
+    joint::ControllerConfig c;
+    std::string value;
+    ASSERT_TRUE(get_controller_config_value(c, k.key, &value));
+    std::string error;
+    if (!set_controller_config_value(&c, k.key, "1e39", &error)) {
+      // Refused: doubles take it; the others are floats or integers.
+      EXPECT_NE(error.find(k.key), std::string::npos) << error;
+      continue;
+    }
+    std::string back;
+    ASSERT_TRUE(get_controller_config_value(c, k.key, &back));
+    joint::ControllerConfig again;
+    EXPECT_TRUE(set_controller_config_value(&again, k.key, back, &error)) << k.key << " = " << back << ": " << error;
+  }
+  joint::ControllerConfig c;
+  std::string error;
+  EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "1e39", &error));
+  EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "-3.5e38", &error));
+  EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "1e-50", &error));
+  EXPECT_TRUE(set_controller_config_value(&c, "pid.kp_per_kPa", "3.4e38", &error)) << error;
+  EXPECT_TRUE(set_controller_config_value(&c, "pid.kp_per_kPa", "0", &error)) << error;
+  EXPECT_FALSE(set_controller_config_value(&c, "mpc_period_ticks", "3e9", &error));
+}
+
 TEST(ControllerConfigFile, ExtraKeysAndOverridesOfEveryType) {
   const std::string text = std::string(kModel) +
                            "mpc_weight.angle_per_rad2 = 1e4\n"

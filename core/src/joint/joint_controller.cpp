@@ -1,6 +1,7 @@
 #include "softjoint/joint/joint_controller.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "softjoint/joint/firmware_limits.hpp"
 
@@ -32,6 +33,15 @@ bool limits_within_firmware(const ControllerConfig& c) {
 
 bool within(float value, double lo, double hi) {
   return std::isfinite(value) && static_cast<double>(value) >= lo && static_cast<double>(value) <= hi;
+}
+
+// value clamped into [lo, hi] (lo <= hi) as the float nearest it that lies inside (a plain cast may round out).
+float float_within(double value, double lo, double hi) {
+  const double v = value < lo ? lo : (value > hi ? hi : value);
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < lo) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  if (static_cast<double>(f) > hi) f = std::nextafter(f, -std::numeric_limits<float>::infinity());
+  return f;
 }
 
 // The thetaddot row the Kalman filter predicts with (see FilterModel).
@@ -136,14 +146,30 @@ ConfigError JointController::configure(const ControllerConfig& c) {
                                                       c.joint.inertia_kg_m2)
                                  : 0.0f;
   stiffness_ = stiffness.cast<float>();
-  // Keep the operator's references valid under the new limits.
-  if (!within(stiffness_pressure_kPa_, c.stiffness_limits.stiffness_pressure_min_kPa,
-              c.stiffness_limits.stiffness_pressure_max_kPa)) {
-    stiffness_pressure_kPa_ = static_cast<float>(c.stiffness_limits.stiffness_pressure_min_kPa);
-  }
+  revalidate_setpoints(c);
   configured_ = true;
   state_machine_.finish_boot(true);
   return ConfigError::kOk;
+}
+
+void JointController::revalidate_setpoints(const ControllerConfig& c) {
+  const control::StiffnessLimits& s = c.stiffness_limits;
+  if (!within(stiffness_pressure_kPa_, s.stiffness_pressure_min_kPa, s.stiffness_pressure_max_kPa)) {
+    stiffness_pressure_kPa_ = float_within(s.stiffness_pressure_min_kPa, s.stiffness_pressure_min_kPa,
+                                           s.stiffness_pressure_max_kPa);
+  }
+  const control::mpc::MpcLimits& l = c.mpc_limits;
+  if (!within(theta_goal_rad_, l.theta_min_rad, l.theta_max_rad)) {
+    theta_goal_rad_ = float_within(0.0, l.theta_min_rad, l.theta_max_rad);
+  }
+  for (int i = 0; i < 2; ++i) {
+    if (!within(direct_pressure_kPa_[i], l.pressure_min_kPa, l.pressure_max_kPa)) {
+      direct_pressure_kPa_[i] = float_within(l.pressure_min_kPa, l.pressure_min_kPa, l.pressure_max_kPa);
+    }
+    safe_desired_[i] = float_within(static_cast<double>(safe_desired_[i]), l.pressure_min_kPa, l.pressure_max_kPa);
+  }
+  status_.theta_goal_rad = theta_goal_rad_;
+  status_.stiffness_pressure_kPa = stiffness_pressure_kPa_;
 }
 
 CommandStatus JointController::arm(uint64_t now_us) {
@@ -219,6 +245,7 @@ uint16_t JointController::still_active_faults() const {
   in.mpc_trouble = mpc_trouble_;
   uint16_t faults = active_faults(config_.supervisor, in);
   if (!configured_) faults |= kFaultInvalidParameters;
+  if (clock_error_score_ > 0) faults |= kFaultClock;
   return faults;
 }
 
@@ -395,8 +422,43 @@ TickOutputs JointController::tick_inner(const TickInputs& in, const MpcResult* a
   return run_tick(in, arrived, request, false);
 }
 
+bool JointController::tick_time_acceptable(uint64_t now_us) const {
+  if (now_us <= last_tick_us_) return false;
+  const double max_gap_us = static_cast<double>(config_.filter.gates.max_step_s) * 1e6;
+  return static_cast<double>(now_us - last_tick_us_) <= max_gap_us;
+}
+
+TickOutputs JointController::refuse_tick(uint64_t now_us) {
+  ++status_.refused_ticks;
+  constexpr uint32_t kClockFaultScore = 3;
+  clock_error_score_ = clock_error_score_ + 2 > 2 * kClockFaultScore ? 2 * kClockFaultScore : clock_error_score_ + 2;
+  // After a jump, time goes on from here (the gap is not integrated); after a step back the last good time stays.
+  if (now_us > last_tick_us_) last_tick_us_ = now_us_ = now_us;
+  if (clock_error_score_ >= kClockFaultScore) {
+    if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(kFaultClock);
+    last_tick_us_ = now_us_ = now_us;  // the clock as it is from now on
+  }
+  TickOutputs out = last_outputs_;  // nothing new is computed from a time that makes no sense
+  out.mpc_ran = out.mpc_requested = false;
+  if (state_machine_.safe_action() == SafeAction::kVent) {
+    enter_safe_state();
+    desired_[0] = desired_[1] = 0.0f;
+    out.valve_command[0] = out.valve_command[1] = -1.0f;
+    out.desired_pressure_kPa[0] = out.desired_pressure_kPa[1] = 0.0f;
+  }
+  last_outputs_ = out;
+  status_.state = state_machine_.state();
+  status_.mode = state_machine_.mode();
+  status_.latched_faults = state_machine_.latched_faults();
+  status_.desired_pressure_kPa[0] = desired_[0];
+  status_.desired_pressure_kPa[1] = desired_[1];
+  return out;
+}
+
 TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request,
                                       bool inline_solve) {
+  if (has_ticked_ && !tick_time_acceptable(in.now_us)) return refuse_tick(in.now_us);
+  if (clock_error_score_ > 0) --clock_error_score_;
   TickOutputs out;
   now_us_ = in.now_us;
   if (in.pressure_fresh) {
@@ -419,7 +481,10 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
 
   // Supervise. Missing inputs latch only once armed; disarmed, they keep arm() refused.
   const uint16_t active = still_active_faults();
-  const uint16_t to_latch = state_machine_.armed() ? active : static_cast<uint16_t>(active & ~kStaleFaults);
+  // kFaultClock is latched by refuse_tick() alone; here it only reports a recent refusal (arm and reset wait).
+  const uint16_t supervised = static_cast<uint16_t>(active & ~kFaultClock);
+  const uint16_t to_latch =
+      state_machine_.armed() ? supervised : static_cast<uint16_t>(supervised & ~kStaleFaults);
   if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(to_latch);
 
   const float dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;
@@ -463,6 +528,7 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
   status_.desired_pressure_kPa[1] = desired_[1];
   status_.theta_goal_rad = theta_goal_rad_;
   status_.stiffness_pressure_kPa = stiffness_pressure_kPa_;
+  last_outputs_ = out;
   return out;
 }
 

@@ -86,6 +86,7 @@ ConfigError JointNode::boot(const ControllerConfig& config, const JointNodeSetti
   const ConfigError error = controller_->configure(config);
   if (error == ConfigError::kOk) {
     config_ = config;
+    boot_stiffness_ = config.stiffness_limits;
   } else {
     controller_->fail_boot();
   }
@@ -413,15 +414,13 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
     case pid::kMpcDpMaxKPa: c.mpc_limits.pressure_step_max_kPa = d; break;
     case pid::kThetaMinRad: c.mpc_limits.theta_min_rad = d; break;
     case pid::kThetaMaxRad: c.mpc_limits.theta_max_rad = d; break;
-    // The bladder limits bound the MPC's inputs and the stiffness targets alike.
     case pid::kPressureMinKPa:
       c.mpc_limits.pressure_min_kPa = d;
-      c.stiffness_limits.pressure_min_kPa = d;
+      carry_bladder_limits(&c);
       break;
     case pid::kPressureMaxKPa:
       c.mpc_limits.pressure_max_kPa = d;
-      c.stiffness_limits.pressure_max_kPa = d;
-      if (c.stiffness_limits.stiffness_pressure_max_kPa > d) c.stiffness_limits.stiffness_pressure_max_kPa = d;
+      carry_bladder_limits(&c);
       break;
     case pid::kPidKp: c.pid.kp_per_kPa = value; break;
     case pid::kPidKi: c.pid.ki_per_kPa_s = value; break;
@@ -443,6 +442,20 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
   }
   config_ = c;
   return proto::ParamStatus::kOk;
+}
+
+// The bladder limits bound the MPC's inputs and the stiffness targets alike, both ends; the P_S range is the
+// boot's range cut to them (so a limit lowered and raised again gives the boot's range back).
+void JointNode::carry_bladder_limits(ControllerConfig* c) const {
+  control::StiffnessLimits& s = c->stiffness_limits;
+  const double lo = c->mpc_limits.pressure_min_kPa;
+  const double hi = c->mpc_limits.pressure_max_kPa;
+  s.pressure_min_kPa = lo;
+  s.pressure_max_kPa = hi;
+  const double boot_min = boot_stiffness_.stiffness_pressure_min_kPa;
+  const double boot_max = boot_stiffness_.stiffness_pressure_max_kPa;
+  s.stiffness_pressure_min_kPa = boot_min < lo ? lo : boot_min;
+  s.stiffness_pressure_max_kPa = boot_max > hi ? hi : boot_max;
 }
 
 void JointNode::answer_param(const proto::ParamRequest& request) {

@@ -175,13 +175,13 @@ EncodeStatus encode(uint8_t node, const Setpoint& message, CanFrame* out) {
   uint64_t payload = 0;
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.theta_goal_rad, -3.1416f, 3.1416f, 10000.0f, 0.0f, -31416, 31416, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.theta_goal_rad, -3.1416f, 3.1416f, 0.0001f, 10000.0f, 0.0f, -31416, 31416, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 0, 32, static_cast<uint64_t>(raw));
   }
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.stiffness_pressure_kPa, 0.0f, 300.0f, 100.0f, 0.0f, 0, 30000, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.stiffness_pressure_kPa, 0.0f, 300.0f, 0.01f, 100.0f, 0.0f, 0, 30000, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 32, 32, static_cast<uint64_t>(raw));
   }
@@ -215,13 +215,13 @@ EncodeStatus encode(uint8_t node, const DirectPressure& message, CanFrame* out) 
   uint64_t payload = 0;
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.pressure_d0_kPa, 0.0f, 300.0f, 100.0f, 0.0f, 0, 30000, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.pressure_d0_kPa, 0.0f, 300.0f, 0.01f, 100.0f, 0.0f, 0, 30000, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 0, 32, static_cast<uint64_t>(raw));
   }
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.pressure_d1_kPa, 0.0f, 300.0f, 100.0f, 0.0f, 0, 30000, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.pressure_d1_kPa, 0.0f, 300.0f, 0.01f, 100.0f, 0.0f, 0, 30000, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 32, 32, static_cast<uint64_t>(raw));
   }
@@ -255,25 +255,25 @@ EncodeStatus encode(uint8_t node, const TelemetryState& message, CanFrame* out) 
   uint64_t payload = 0;
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.theta_rad, -3.2768f, 3.2767f, 10000.0f, 0.0f, -32768, 32767, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.theta_rad, -3.2768f, 3.2767f, 0.0001f, 10000.0f, 0.0f, -32768, 32767, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 0, 16, static_cast<uint64_t>(raw));
   }
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.thetadot_rad_per_s, -32.768f, 32.767f, 1000.0f, 0.0f, -32768, 32767, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.thetadot_rad_per_s, -32.768f, 32.767f, 0.001f, 1000.0f, 0.0f, -32768, 32767, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 16, 16, static_cast<uint64_t>(raw));
   }
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.pressure_0_kPa, -327.68f, 327.67f, 100.0f, 0.0f, -32768, 32767, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.pressure_0_kPa, -327.68f, 327.67f, 0.01f, 100.0f, 0.0f, -32768, 32767, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 32, 16, static_cast<uint64_t>(raw));
   }
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.pressure_1_kPa, -327.68f, 327.67f, 100.0f, 0.0f, -32768, 32767, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.pressure_1_kPa, -327.68f, 327.67f, 0.01f, 100.0f, 0.0f, -32768, 32767, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 48, 16, static_cast<uint64_t>(raw));
   }
@@ -317,13 +317,13 @@ EncodeStatus encode(uint8_t node, const TelemetryControl& message, CanFrame* out
   uint64_t payload = 0;
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.pressure_d0_kPa, -327.68f, 327.67f, 100.0f, 0.0f, -32768, 32767, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.pressure_d0_kPa, -327.68f, 327.67f, 0.01f, 100.0f, 0.0f, -32768, 32767, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 0, 16, static_cast<uint64_t>(raw));
   }
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.pressure_d1_kPa, -327.68f, 327.67f, 100.0f, 0.0f, -32768, 32767, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.pressure_d1_kPa, -327.68f, 327.67f, 0.01f, 100.0f, 0.0f, -32768, 32767, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 16, 16, static_cast<uint64_t>(raw));
   }
@@ -335,7 +335,7 @@ EncodeStatus encode(uint8_t node, const TelemetryControl& message, CanFrame* out
   detail::put_bits(&payload, 40, 8, message.mpc_iterations);
   {
     int64_t raw = 0;
-    const EncodeStatus s = detail::scale_to_raw(message.solve_time_s, 0.0f, 0.065535f, 1000000.0f, 0.0f, 0, 65535, &raw);
+    const EncodeStatus s = detail::scale_to_raw(message.solve_time_s, 0.0f, 0.065535f, 1e-06f, 1000000.0f, 0.0f, 0, 65535, &raw);
     if (s != EncodeStatus::kOk) return s;
     detail::put_bits(&payload, 48, 16, static_cast<uint64_t>(raw));
   }

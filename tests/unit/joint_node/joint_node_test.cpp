@@ -376,6 +376,40 @@ TEST_F(JointNodeTest, ParamSetRefusedByConfigureKeepsTheOldConfig) {
   EXPECT_GT(controller_.config().mpc_weights.pressure_per_kPa2, 0.0);
 }
 
+// Defect 6 of issue 13: a pressure_min_kPa above 0 was refused ("stiffness target parameters invalid") although
+// the table allows 0-50: the minimum was not carried into the stiffness limits as the maximum was.
+TEST_F(JointNodeTest, PressureMinimumIsCarriedIntoTheStiffnessLimits) {
+  tick();
+  const auto r = param(proto::ParamOp::kSet, proto::param_id::kPressureMinKPa, 20.0f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_FLOAT_EQ(r.value, 20.0f);
+  EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.pressure_min_kPa, 20.0);
+  EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.pressure_min_kPa, 20.0);
+  EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_min_kPa, 20.0);
+  // A stiffness pressure below the new minimum is refused, one above it accepted.
+  proto::Setpoint sp;
+  sp.theta_goal_rad = 0.1f;
+  sp.stiffness_pressure_kPa = 10.0f;
+  EXPECT_EQ(node_.on_system_frame(frame_of(sp), now_us_), FrameOutcome::kRefused);
+  sp.stiffness_pressure_kPa = 30.0f;
+  EXPECT_EQ(node_.on_system_frame(frame_of(sp), now_us_), FrameOutcome::kAccepted);
+}
+
+// Lowering and raising pressure_max_kPa again gives the boot's stiffness range back (the P_S range is the boot
+// range cut to the bladder limits, not a ratchet).
+TEST_F(JointNodeTest, StiffnessRangeFollowsThePressureLimitsBothWays) {
+  tick();
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 66.0f).status, proto::ParamStatus::kOk);
+  EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_max_kPa, 66.0);
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 137.9f).status, proto::ParamStatus::kOk);
+  // The parameter travels as float: 137.9f is a little below the boot's 137.9, and the range is cut to it.
+  EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_max_kPa, static_cast<double>(137.9f));
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMinKPa, 30.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMinKPa, 0.0f).status, proto::ParamStatus::kOk);
+  EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_min_kPa,
+                   config_.stiffness_limits.stiffness_pressure_min_kPa);
+}
+
 TEST_F(JointNodeTest, TelemetryAtTheConfiguredRate) {
   tick();
   ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);

@@ -204,6 +204,36 @@ TEST(ProtocolCodec, PlantBusMessagesAreBitExact) {
   EXPECT_EQ(t.time_us, tick.time_us);
 }
 
+// Issue 13, defect 4: 027#E803FF7F0000002C (telemetry_state of node 7, angular velocity raw 32767) decoded to
+// 32.7670021f, which the encoder refused (its maximum 32.767f is one float step lower). Every accepted frame must
+// re-encode to the same bits, at both rails of every scaled signal.
+TEST(ProtocolCodec, ValuesDecodedAtTheRailsReencode) {
+  CanFrame frame;
+  frame.id = 0x027;
+  frame.dlc = 8;
+  const uint8_t bytes[8] = {0xE8, 0x03, 0xFF, 0x7F, 0x00, 0x00, 0x00, 0x2C};
+  for (int i = 0; i < 8; ++i) frame.data[i] = bytes[i];
+  sp::Message m;
+  ASSERT_EQ(sp::decode(frame, &m), DecodeStatus::kOk);
+  ASSERT_EQ(m.kind, sp::MessageKind::kTelemetryState);
+  EXPECT_GT(m.telemetry_state.thetadot_rad_per_s, 32.767f);
+  CanFrame again;
+  ASSERT_EQ(sp::encode(m, &again), EncodeStatus::kOk);
+  EXPECT_EQ(again.id, frame.id);
+  for (int i = 0; i < 8; ++i) EXPECT_EQ(again.data[i], frame.data[i]) << "byte " << i;
+  // All four signals at raw +32767 and at raw -32768.
+  for (const uint8_t hi : {uint8_t{0x7F}, uint8_t{0x80}}) {
+    const uint8_t lo = hi == 0x7F ? 0xFF : 0x00;
+    for (int i = 0; i < 8; i += 2) {
+      frame.data[i] = lo;
+      frame.data[i + 1] = hi;
+    }
+    ASSERT_EQ(sp::decode(frame, &m), DecodeStatus::kOk);
+    ASSERT_EQ(sp::encode(m, &again), EncodeStatus::kOk);
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(again.data[i], frame.data[i]) << "byte " << i;
+  }
+}
+
 TEST(ProtocolCodec, EncodeRefusesBadInput) {
   CanFrame frame;
   sp::Setpoint setpoint;

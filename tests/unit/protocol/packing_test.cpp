@@ -47,17 +47,24 @@ TEST(ProtocolPacking, FloatBitsAreIeee) {
 
 TEST(ProtocolPacking, ScaleToRawRoundsAndRefuses) {
   int64_t raw = 0;
-  EXPECT_EQ(d::scale_to_raw(1.23456f, -3.0f, 3.0f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOk);
+  EXPECT_EQ(d::scale_to_raw(1.23456f, -3.0f, 3.0f, 1e-4f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOk);
   EXPECT_EQ(raw, 12346);
-  EXPECT_EQ(d::scale_to_raw(-1.23454f, -3.0f, 3.0f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOk);
+  EXPECT_EQ(d::scale_to_raw(-1.23454f, -3.0f, 3.0f, 1e-4f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOk);
   EXPECT_EQ(raw, -12345);
-  EXPECT_EQ(d::scale_to_raw(5.0f, 0.0f, 10.0f, 1.0f, 2.0f, 0, 8, &raw), sp::EncodeStatus::kOk);
+  EXPECT_EQ(d::scale_to_raw(5.0f, 0.0f, 10.0f, 1.0f, 1.0f, 2.0f, 0, 8, &raw), sp::EncodeStatus::kOk);
   EXPECT_EQ(raw, 3);  // offset subtracted
-  EXPECT_EQ(d::scale_to_raw(3.01f, -3.0f, 3.0f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOutOfRange);
-  EXPECT_EQ(d::scale_to_raw(NAN, -3.0f, 3.0f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kNotANumber);
+  EXPECT_EQ(d::scale_to_raw(3.01f, -3.0f, 3.0f, 1e-4f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOutOfRange);
+  EXPECT_EQ(d::scale_to_raw(NAN, -3.0f, 3.0f, 1e-4f, 10000.0f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kNotANumber);
   // The clamp keeps a value at the range end inside the raw range even if float rounding overshoots.
-  EXPECT_EQ(d::scale_to_raw(3.0f, -3.0f, 3.0f, 10000.5f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOk);
+  EXPECT_EQ(d::scale_to_raw(3.0f, -3.0f, 3.0f, 1e-4f, 10000.5f, 0.0f, -30000, 30000, &raw), sp::EncodeStatus::kOk);
   EXPECT_EQ(raw, 30000);
+  // What the decoder makes of the raw ends is accepted, one float step beyond the spec's max included.
+  const float rail = d::raw_to_scaled(32767, 0.001f, 0.0f);
+  ASSERT_GT(rail, 32.767f);
+  EXPECT_EQ(d::scale_to_raw(rail, -32.768f, 32.767f, 0.001f, 1000.0f, 0.0f, -32768, 32767, &raw), sp::EncodeStatus::kOk);
+  EXPECT_EQ(raw, 32767);
+  EXPECT_EQ(d::scale_to_raw(std::nextafter(rail, 40.0f), -32.768f, 32.767f, 0.001f, 1000.0f, 0.0f, -32768, 32767, &raw),
+            sp::EncodeStatus::kOutOfRange);
   EXPECT_FLOAT_EQ(d::raw_to_scaled(-12345, 1e-4f, 0.0f), -1.2345f);
   EXPECT_FLOAT_EQ(d::raw_to_scaled(3, 1.0f, 2.0f), 5.0f);
 }

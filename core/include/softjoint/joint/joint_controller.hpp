@@ -20,6 +20,19 @@
 //   tick(in) is exactly tick_inner() with solve_mpc_step() called in the middle and its result applied at once.
 //   The caller must not call configure() while a request is being solved (JointNode's parameter path may call
 //   it: the firmware application holds parameter frames back while the MPC is busy).
+//
+// Time. Inside the controller time only goes forward: a tick whose time is not after the previous accepted
+// tick's (a clock step back, or the same time twice) or more than filter.gates.max_step_s after it (a jump: the
+// filter would refuse that step, and the PID would integrate over it) is refused -- nothing is integrated, the
+// last valve commands are repeated (the safe ones if the valves are in their safe state) -- and counted
+// (ControllerStatus::refused_ticks). After a jump time goes on from the refused tick. Two refused ticks among
+// three latch kFaultClock (a clock that persists in going wrong) and the controller takes the clock as it is
+// from then on; the fault resets once ticks have been accepted again.
+//
+// Limits. configure() re-validates every stored setpoint against the new limits: one that no longer holds is
+// replaced by the neutral value of its range (P_S by its minimum, the direct pressures by P_min, the goal by
+// the angle of the range nearest 0), and the pressures a fault holds are limited to the new range. No limit
+// change leaves a value behind that the same command, sent now, would be refused.
 
 #include <cstdint>
 
@@ -88,6 +101,7 @@ struct ControllerStatus {
   control::mpc::SolveStatus mpc_status = control::mpc::SolveStatus::kNotConfigured;
   int mpc_iterations = 0;
   uint32_t mpc_solves = 0;
+  uint32_t refused_ticks = 0;  // ticks refused for their time (see "Time" above)
 };
 
 class JointController {
@@ -134,6 +148,9 @@ class JointController {
   // inline_solve: tick() solves a due request at once; tick_inner() hands it out through *request.
   void choose_desired_pressures(const MpcResult* arrived, MpcRequest* request, bool inline_solve, TickOutputs* out);
   TickOutputs run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request, bool inline_solve);
+  bool tick_time_acceptable(uint64_t now_us) const;
+  TickOutputs refuse_tick(uint64_t now_us);
+  void revalidate_setpoints(const ControllerConfig& c);
   MpcRequest make_mpc_request();
   void apply_mpc_result(const MpcResult& result);
   MpcResult solve_position_stiffness(const MpcRequest& request);
@@ -160,6 +177,8 @@ class JointController {
   uint64_t now_us_ = 0;
   uint64_t last_tick_us_ = 0;
   bool has_ticked_ = false;
+  uint32_t clock_error_score_ = 0;  // +2 per refused tick, -1 per accepted one; kFaultClock at 3
+  TickOutputs last_outputs_;        // what a refused tick repeats
   uint64_t last_command_us_ = 0;
   uint64_t last_pressure_us_ = 0;
   uint64_t last_imu_us_ = 0;

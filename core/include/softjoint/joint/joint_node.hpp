@@ -132,6 +132,7 @@ class JointNode {
   void after_tick(const TickOutputs& out, uint64_t now_us);
   FrameOutcome count_command(CommandStatus status, protocol::MessageKind kind);
   void answer_param(const protocol::ParamRequest& request);
+  void carry_bladder_limits(ControllerConfig* config) const;
   void queue_heartbeat();
   void queue_telemetry();
   bool queue(const protocol::Message& message);
@@ -142,6 +143,7 @@ class JointNode {
 
   JointController* controller_;
   ControllerConfig config_;
+  control::StiffnessLimits boot_stiffness_;  // the stiffness limits the joint booted with
   JointNodeSettings settings_;
 
   protocol::CanFrame tx_[kTxCapacity];

@@ -40,6 +40,7 @@ enum FaultBit : uint16_t {
   kFaultMpcTrouble = 1u << 6,
   kFaultEmergencyStop = 1u << 7,
   kFaultInvalidParameters = 1u << 8,
+  kFaultClock = 1u << 9,  // tick times that step back or jump, persistently (JointController::run_tick)
 };
 
 const char* to_string(JointState state);

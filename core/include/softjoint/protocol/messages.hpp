@@ -80,6 +80,7 @@ inline constexpr uint32_t kNonFinite = uint32_t{1} << 5;
 inline constexpr uint32_t kMpcTrouble = uint32_t{1} << 6;
 inline constexpr uint32_t kEmergencyStop = uint32_t{1} << 7;
 inline constexpr uint32_t kInvalidParameters = uint32_t{1} << 8;
+inline constexpr uint32_t kClock = uint32_t{1} << 9;
 }  // namespace
 
 enum class MessageKind : uint8_t {

@@ -71,22 +71,28 @@ inline DecodeStatus check_decoded_float(float value, float min, float max) {
   return DecodeStatus::kOk;
 }
 
+inline float raw_to_scaled(int64_t raw, float factor, float offset) {
+  return static_cast<float>(raw) * factor + offset;
+}
+
 // Physical -> raw for a scaled integer signal: raw = round((value - offset) / factor), computed in float (the
-// firmware has a single-precision FPU) with 1 / factor precomputed. The clamp only absorbs float rounding at the
-// range ends; values outside [min, max] are refused before it.
-inline EncodeStatus scale_to_raw(float value, float min, float max, float inv_factor, float offset, int64_t raw_min,
-                                 int64_t raw_max, int64_t* raw) {
+// firmware has a single-precision FPU) with 1 / factor precomputed. Accepted: [min, max] widened to what the
+// decoder makes of raw_min and raw_max (raw_to_scaled in the same float arithmetic), so that every value a frame
+// decodes to re-encodes, also at the rails (32767 * 0.001f is 32.7670021f, one float step above 32.767f). The
+// clamp only absorbs float rounding at the range ends; values outside the range are refused before it.
+inline EncodeStatus scale_to_raw(float value, float min, float max, float factor, float inv_factor, float offset,
+                                 int64_t raw_min, int64_t raw_max, int64_t* raw) {
   if (!std::isfinite(value)) return EncodeStatus::kNotANumber;
-  if (value < min || value > max) return EncodeStatus::kOutOfRange;
+  const float decoded_min = raw_to_scaled(raw_min, factor, offset);
+  const float decoded_max = raw_to_scaled(raw_max, factor, offset);
+  if (value < (decoded_min < min ? decoded_min : min) || value > (decoded_max > max ? decoded_max : max)) {
+    return EncodeStatus::kOutOfRange;
+  }
   int64_t r = static_cast<int64_t>(std::llround((value - offset) * inv_factor));
   if (r < raw_min) r = raw_min;
   if (r > raw_max) r = raw_max;
   *raw = r;
   return EncodeStatus::kOk;
-}
-
-inline float raw_to_scaled(int64_t raw, float factor, float offset) {
-  return static_cast<float>(raw) * factor + offset;
 }
 
 }  // namespace softjoint::protocol::detail
