@@ -10,6 +10,7 @@ list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(SoftjointHelpers)
 
 option(SOFTJOINT_SANITIZE "Build host code with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SOFTJOINT_FUZZ "Build the libFuzzer targets only (clang; the fuzz preset)" OFF)
 # Where the firmware preset puts its images; host tests that run the ARM images in QEMU look here.
 set(SOFTJOINT_FIRMWARE_BINARY_DIR "${CMAKE_CURRENT_SOURCE_DIR}/build/firmware"
     CACHE PATH "Binary directory of the firmware preset")
@@ -27,9 +28,17 @@ else()
     target_compile_options(softjoint_core PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer
                                                   -fno-sanitize-recover=all)
   endif()
+  # The fuzz preset: clang's libFuzzer coverage instrumentation on everything; only the fuzz targets' directories
+  # (tests/fuzz links them with -fsanitize=fuzzer).
+  set(softjoint_host_dirs hal sim_host tools tests benchmarks)
+  if(SOFTJOINT_FUZZ)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+    target_compile_options(softjoint_core PRIVATE -fsanitize=fuzzer-no-link)
+    set(softjoint_host_dirs hal sim_host tests/fuzz)
+  endif()
   enable_testing()
   find_package(GTest REQUIRED)
-  foreach(dir hal sim_host tools tests benchmarks)
+  foreach(dir ${softjoint_host_dirs})
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
       add_subdirectory(${dir})
     endif()

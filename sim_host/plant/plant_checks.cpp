@@ -77,7 +77,7 @@ double hysteresis_loop_width_rad(const PlantParams& p, double pressure_Pa, doubl
   Plant plant(p, 1);
   plant.set_ideal_pressure(0, pressure_Pa);
   plant.set_ideal_pressure(1, pressure_Pa);
-  double descending = NAN, ascending = NAN;
+  double descending = std::nan(""), ascending = std::nan("");
   double prev = 0.0;
   const long steps = std::lround(1.125 * period_s / 1e-3);  // one full loop, then the next ascending crossing
   for (long k = 1; k <= steps; ++k) {
