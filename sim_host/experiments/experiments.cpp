@@ -465,6 +465,7 @@ const std::vector<Experiment>& experiments() {
       {"disturbance", "torque step and impulse: peak deviation, recovery", run_disturbance},
       {"tracking", "0.1-1 Hz sines: RMS error, phase lag", run_tracking},
       {"montecarlo", "20 perturbed plants with latency: pass rate", run_montecarlo},
+      {"faults", "every plant, bus and time fault alone: detected, ticks to the safe state", run_faults},
   };
   return list;
 }

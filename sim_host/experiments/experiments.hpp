@@ -29,5 +29,6 @@ bool run_stiffness(const RunContext& ctx, JsonObject* summary, std::string* erro
 bool run_disturbance(const RunContext& ctx, JsonObject* summary, std::string* error);
 bool run_tracking(const RunContext& ctx, JsonObject* summary, std::string* error);
 bool run_montecarlo(const RunContext& ctx, JsonObject* summary, std::string* error);
+bool run_faults(const RunContext& ctx, JsonObject* summary, std::string* error);  // fault_matrix.cpp
 
 }  // namespace softjoint::experiments

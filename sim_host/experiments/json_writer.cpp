@@ -62,14 +62,31 @@ JsonObject& JsonObject::numbers(const std::string& key, const std::vector<double
   return *this;
 }
 
+JsonObject& JsonObject::objects(const std::string& key, const std::vector<JsonObject>& values) {
+  members_.emplace_back(key, "\x02" + std::to_string(nested_.size()) + ":" + std::to_string(values.size()));
+  nested_.insert(nested_.end(), values.begin(), values.end());
+  return *this;
+}
+
 std::string JsonObject::dump(int indent) const {
   if (members_.empty()) return "{}";
   const std::string pad(static_cast<std::size_t>(indent + 2), ' ');
   std::string out = "{\n";
   for (std::size_t i = 0; i < members_.size(); ++i) {
     const std::string& v = members_[i].second;
-    const std::string value =
-        !v.empty() && v[0] == '\x01' ? nested_[std::stoul(v.substr(1))].dump(indent + 2) : v;
+    std::string value = v;
+    if (!v.empty() && v[0] == '\x01') value = nested_[std::stoul(v.substr(1))].dump(indent + 2);
+    if (!v.empty() && v[0] == '\x02') {  // "\x02FIRST:COUNT": nested_[FIRST, FIRST + COUNT) as an array
+      const std::size_t colon = v.find(':');
+      const std::size_t first = std::stoul(v.substr(1, colon - 1));
+      const std::size_t count = std::stoul(v.substr(colon + 1));
+      const std::string item_pad(static_cast<std::size_t>(indent + 4), ' ');
+      value = "[";
+      for (std::size_t j = 0; j < count; ++j) {
+        value += (j ? ",\n" : "\n") + item_pad + nested_[first + j].dump(indent + 4);
+      }
+      value += count ? "\n" + pad + "]" : "]";
+    }
     out += pad + json_escape(members_[i].first) + ": " + value + (i + 1 < members_.size() ? ",\n" : "\n");
   }
   return out + std::string(static_cast<std::size_t>(indent), ' ') + "}";

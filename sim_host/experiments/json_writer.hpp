@@ -17,6 +17,7 @@ class JsonObject {
   JsonObject& boolean(const std::string& key, bool value);
   JsonObject& object(const std::string& key, const JsonObject& value);
   JsonObject& numbers(const std::string& key, const std::vector<double>& values);
+  JsonObject& objects(const std::string& key, const std::vector<JsonObject>& values);  // an array of objects
   // Pretty-printed with two-space indentation.
   std::string dump(int indent = 0) const;
 
