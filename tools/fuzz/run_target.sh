@@ -10,7 +10,11 @@ if [ ! -x "$bin" ]; then
   exit 1
 fi
 mkdir -p "$work/new" "$work/artifacts"
-"$bin" -max_total_time="$seconds" -print_final_stats=1 -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
+# Per-target libFuzzer flags (tests/fuzz/<target>.flags, one line), e.g. a shorter -max_len for the node.
+flags_file="$(dirname "$corpus")/../$name.flags"
+flags=(-max_len=4096)
+if [ -f "$flags_file" ]; then read -r -a flags <"$flags_file"; fi
+"$bin" -max_total_time="$seconds" -print_final_stats=1 -timeout=10 -rss_limit_mb=2048 "${flags[@]}" \
   -artifact_prefix="$work/artifacts/" "$work/new" "$corpus" >"$work/log.txt" 2>&1
 rc=$?
 stat() { sed -n "s/^stat::$1: *//p" "$work/log.txt" | tail -1; }
