@@ -245,7 +245,7 @@ uint16_t JointController::still_active_faults() const {
   in.mpc_trouble = mpc_trouble_;
   uint16_t faults = active_faults(config_.supervisor, in);
   if (!configured_) faults |= kFaultInvalidParameters;
-  if (clock_error_score_ > 0) faults |= kFaultClock;
+  if (clock_error_score_ > 0 || consecutive_jumps_ > 0) faults |= kFaultClock;
   return faults;
 }
 
@@ -431,10 +431,20 @@ bool JointController::tick_time_acceptable(uint64_t now_us) const {
 TickOutputs JointController::refuse_tick(uint64_t now_us) {
   ++status_.refused_ticks;
   constexpr uint32_t kClockFaultScore = 3;
-  clock_error_score_ = clock_error_score_ + 2 > 2 * kClockFaultScore ? 2 * kClockFaultScore : clock_error_score_ + 2;
-  // After a jump, time goes on from here (the gap is not integrated); after a step back the last good time stays.
-  if (now_us > last_tick_us_) last_tick_us_ = now_us_ = now_us;
-  if (clock_error_score_ >= kClockFaultScore) {
+  // Ticks in a row that jump: one is a late tick (a stalled loop), this many a clock that runs wrong.
+  constexpr uint32_t kClockFaultJumps = 10;
+  bool persistent = false;
+  if (now_us > last_tick_us_) {
+    // A jump: time goes on from here (the gap is not integrated).
+    last_tick_us_ = now_us_ = now_us;
+    if (consecutive_jumps_ < kClockFaultJumps) ++consecutive_jumps_;
+    persistent = consecutive_jumps_ >= kClockFaultJumps;
+  } else {
+    // A step back (or the same time again): the last good time stays.
+    clock_error_score_ = clock_error_score_ + 2 > 2 * kClockFaultScore ? 2 * kClockFaultScore : clock_error_score_ + 2;
+    persistent = clock_error_score_ >= kClockFaultScore;
+  }
+  if (persistent) {
     if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(kFaultClock);
     last_tick_us_ = now_us_ = now_us;  // the clock as it is from now on
   }
@@ -459,6 +469,7 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
                                       bool inline_solve) {
   if (has_ticked_ && !tick_time_acceptable(in.now_us)) return refuse_tick(in.now_us);
   if (clock_error_score_ > 0) --clock_error_score_;
+  consecutive_jumps_ = 0;
   TickOutputs out;
   now_us_ = in.now_us;
   if (in.pressure_fresh) {

@@ -173,15 +173,31 @@ TEST_F(JointControllerRegressionTest, APersistentStepBackLatchesAndVentsWithinTw
   EXPECT_EQ(controller_.status().state, JointState::kIdle);
 }
 
-TEST_F(JointControllerRegressionTest, JumpsEveryTickLatch) {
+TEST_F(JointControllerRegressionTest, JumpsEveryTickLatchOnTheTenth) {
   arm_into(ControlMode::kDirectPressure);
   run(0.5);
-  for (int k = 0; k < 2; ++k) {
-    now_us_ += 50000;  // 50 ms between ticks, every tick
+  for (int k = 0; k < 10; ++k) {
+    EXPECT_EQ(controller_.status().latched_faults, 0) << "jump " << k;
+    now_us_ += 20000;  // 20 ms between ticks, every tick
+    controller_.operator_alive(now_us_);
     tick_at(now_us_);
   }
   EXPECT_TRUE(venting(last_));
   EXPECT_TRUE(controller_.status().latched_faults & kFaultClock);
+  EXPECT_EQ(controller_.status().refused_ticks, 10u);
+}
+
+TEST_F(JointControllerRegressionTest, LateTicksBetweenGoodOnesDoNotLatch) {
+  arm_into(ControlMode::kDirectPressure);
+  run(0.5);
+  for (int k = 0; k < 20; ++k) {
+    now_us_ += 30000;  // a stalled loop: a late tick, then on time again
+    controller_.operator_alive(now_us_);
+    tick_at(now_us_);
+    run(0.002);
+  }
+  EXPECT_EQ(controller_.status().latched_faults, 0);
+  EXPECT_EQ(controller_.status().refused_ticks, 20u);
 }
 
 }  // namespace

@@ -25,9 +25,10 @@
 // tick's (a clock step back, or the same time twice) or more than filter.gates.max_step_s after it (a jump: the
 // filter would refuse that step, and the PID would integrate over it) is refused -- nothing is integrated, the
 // last valve commands are repeated (the safe ones if the valves are in their safe state) -- and counted
-// (ControllerStatus::refused_ticks). After a jump time goes on from the refused tick. Two refused ticks among
-// three latch kFaultClock (a clock that persists in going wrong) and the controller takes the clock as it is
-// from then on; the fault resets once ticks have been accepted again.
+// (ControllerStatus::refused_ticks). After a jump time goes on from the refused tick. kFaultClock latches when it
+// persists: two ticks refused for stepping back among three, or ten jumps in a row (one jump is a late tick of
+// a stalled loop, as an emulated board has often); the controller then takes the clock as it is, and the fault
+// resets once ticks have been accepted again.
 //
 // Limits. configure() re-validates every stored setpoint against the new limits: one that no longer holds is
 // replaced by the neutral value of its range (P_S by its minimum, the direct pressures by P_min, the goal by
@@ -177,7 +178,8 @@ class JointController {
   uint64_t now_us_ = 0;
   uint64_t last_tick_us_ = 0;
   bool has_ticked_ = false;
-  uint32_t clock_error_score_ = 0;  // +2 per refused tick, -1 per accepted one; kFaultClock at 3
+  uint32_t clock_error_score_ = 0;  // +2 per tick refused for stepping back, -1 per accepted one; kFaultClock at 3
+  uint32_t consecutive_jumps_ = 0;  // ticks in a row refused for a jump; kFaultClock at 10
   TickOutputs last_outputs_;        // what a refused tick repeats
   uint64_t last_command_us_ = 0;
   uint64_t last_pressure_us_ = 0;
