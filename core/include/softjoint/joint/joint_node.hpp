@@ -144,6 +144,7 @@ class JointNode {
   FrameOutcome count_command(CommandStatus status, const protocol::CanFrame& frame, protocol::MessageKind kind);
   protocol::ParamStatus answer_param(const protocol::ParamRequest& request);
   void queue_param_response(uint8_t node, protocol::ParamOp op, uint16_t id, protocol::ParamStatus status);
+  void carry_bladder_limits(ControllerConfig* config) const;
   void queue_heartbeat();
   void queue_telemetry();
   bool queue(const protocol::Message& message);
@@ -154,6 +155,7 @@ class JointNode {
 
   JointController* controller_;
   ControllerConfig config_;
+  control::StiffnessLimits boot_stiffness_;  // the stiffness limits the joint booted with
   JointNodeSettings settings_;
   uint8_t plant_node_id_ = 1;  // the node id at boot: the plant I/O bus ignores later node_id sets
   uint8_t ack_counter_ = 0;
