@@ -28,6 +28,8 @@ struct Timing {
   int iterations_median, iterations_max;
   double iae;
   int samples;
+  int exhausted;  // solves of the replay that ran out of the work budget
+  int work_max;   // the largest work charged by one solve
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -38,9 +40,9 @@ double percentile(std::vector<double> v, double q) {
 
 // Work: the solver's internal precision (float32 throughout is what the controller and the firmware run).
 template <typename Scalar, typename Work = Scalar>
-Timing time_scenario(double dt) {
+Timing time_scenario(double dt, const MpcSettings& settings = MpcSettings{}) {
   MpcSolver<Scalar, 20, Work> solver;
-  (void)solver.configure(softjoint::mpc_test::scenario_model(dt), {}, {}, MpcSettings{});
+  (void)solver.configure(softjoint::mpc_test::scenario_model(dt), {}, {}, settings);
   Timing t{};
   const auto trace = softjoint::bench::record_trace<MpcSolver<Scalar, 20, Work>, Scalar>(&solver, dt, 2.0, &t.iae);
   std::vector<double> us(trace.size(), 1e300);
@@ -57,6 +59,10 @@ Timing time_scenario(double dt) {
       const auto stop = std::chrono::steady_clock::now();
       us[i] = std::min(us[i], std::chrono::duration<double, std::micro>(stop - start).count());
       its[i] = sol.iterations;
+      if (pass == 0) {
+        t.exhausted += sol.budget_exhausted;
+        t.work_max = std::max(t.work_max, sol.work);
+      }
     }
   }
   t.median_us = percentile(us, 0.5);
@@ -82,15 +88,21 @@ double exact_iae(double dt) {
       });
 }
 
+// Objective gaps of cold solves on the random instances. to_convergence: no budget (the method's accuracy);
+// otherwise the default settings, the work budget and the cap (what one period of the firmware returns from a
+// cold start).
 template <typename Work>
-void gaps(std::vector<double>* out, int* capped) {
+void gaps(std::vector<double>* out, int* capped, bool to_convergence = true) {
   std::mt19937 rng(1234u);
   for (int i = 0; i < 500; ++i) {
     const auto p = softjoint::mpc_test::random_problem(rng, 1.0 / 300.0, 20);
     const auto exact = softjoint::mpc_test::solve_reference(p);
     if (!exact.converged) continue;
     MpcSettings s;
-    s.max_iterations = 2000;
+    if (to_convergence) {
+      s.max_iterations = 2000;
+      s.work_budget = 0;
+    }
     MpcSolver<float, 20, Work> solver;
     (void)solver.configure(p.model, p.weights, p.limits, s);
     softjoint::control::mpc::Reference<float, 20> r;
@@ -140,6 +152,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const Timing f300 = time_scenario<float>(1.0 / 300.0);
+  MpcSettings unbounded;
+  unbounded.work_budget = 0;
+  const Timing f300u = time_scenario<float>(1.0 / 300.0, unbounded);
   const Timing f1k = time_scenario<float>(1e-3);
   const Timing fd300 = time_scenario<float, double>(1.0 / 300.0);
   const Timing d300 = time_scenario<double>(1.0 / 300.0);
@@ -150,6 +165,9 @@ int main(int argc, char** argv) {
   std::vector<double> gd;
   int capped_d = 0;
   gaps<double>(&gd, &capped_d);
+  std::vector<double> gb;
+  int capped_b = 0;
+  gaps<float>(&gb, &capped_b, false);
   const double iae_exact = exact_iae(1.0 / 300.0);
   FILE* f = std::fopen(argv[2], "w");
   if (f == nullptr) return 1;
@@ -165,9 +183,15 @@ int main(int argc, char** argv) {
   std::fprintf(f, "  \"objective_instances\": %zu,\n  \"objective_instances_not_solved\": %d,\n", g.size(), capped);
   std::fprintf(f, "  \"objective_gap_double_internals_median\": %.3e,\n  \"objective_gap_double_internals_max\": %.3e,\n"
                   "  \"objective_double_internals_not_solved\": %d,\n", percentile(gd, 0.5), percentile(gd, 1.0), capped_d);
+  std::fprintf(f, "  \"objective_gap_cold_at_budget_median\": %.3e,\n  \"objective_gap_cold_at_budget_p95\": %.3e,\n"
+                  "  \"objective_gap_cold_at_budget_max\": %.3e,\n  \"objective_cold_at_budget_ended_early\": %d,\n",
+               percentile(gb, 0.5), percentile(gb, 0.95), percentile(gb, 1.0), capped_b);
   std::fprintf(f, "  \"iae_ratio_vs_exact\": %.6f,\n", f300.iae / iae_exact);
+  std::fprintf(f, "  \"iae_ratio_vs_exact_unbounded\": %.6f,\n", f300u.iae / iae_exact);
+  std::fprintf(f, "  \"budget_exhausted\": %d,\n  \"work_max\": %d,\n", f300.exhausted, f300.work_max);
   std::fprintf(f, "  \"configs\": {\n");
   print_timing(f, "float_300Hz", f300, false);
+  print_timing(f, "float_300Hz_no_budget", f300u, false);
   print_timing(f, "float_1kHz", f1k, false);
   print_timing(f, "float_double_internals_300Hz", fd300, false);
   print_timing(f, "double_300Hz", d300, false);

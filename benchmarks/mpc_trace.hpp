@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "mpc_scenario.hpp"
-#include "softjoint/control/mpc/mpc_solver.hpp"
+#include "softjoint/control/mpc/mpc_solver_impl.hpp"
 
 namespace softjoint::bench {
 

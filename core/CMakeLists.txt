@@ -9,7 +9,10 @@ target_compile_definitions(softjoint_core PUBLIC EIGEN_STACK_ALLOCATION_LIMIT=16
 softjoint_project_warnings(softjoint_core)
 # The firmware is built for size (-Os), but at -Os Eigen's small fixed-size products stay out-of-line calls and
 # the MPC solve costs about 3x the instructions of -O2 (measured with callgrind on the closed-loop scenario). The
-# file that instantiates the solver for the firmware is compiled for speed.
+# file that instantiates the solver for the firmware (the only one: mpc_solver.hpp declares it extern) is compiled
+# for speed.
 if(CMAKE_CROSSCOMPILING)
+  set_source_files_properties(src/control/mpc/mpc_solver_float20.cpp PROPERTIES COMPILE_OPTIONS -O2)
+  # The inner tick (tick_inner) and the 2-state baseline MPC live here; kept at -O2 for the tick's budget.
   set_source_files_properties(src/joint/joint_controller.cpp PROPERTIES COMPILE_OPTIONS -O2)
 endif()

@@ -68,6 +68,7 @@ const std::vector<Field>& fields() {
       SJ_D("mpc_limit.pressure_step_max_kPa", mpc_limits.pressure_step_max_kPa, "kPa per MPC step", false),
       // MPC solver settings.
       SJ_I("mpc.max_iterations", mpc_settings.max_iterations, "iterations"),
+      SJ_I("mpc.work_budget", mpc_settings.work_budget, "work units (~ M4F instructions) per solve, <= 0: none"),
       SJ_D("mpc.tolerance", mpc_settings.tolerance, "scaled", false),
       SJ_D("mpc.dependent_pivot", mpc_settings.dependent_pivot, "relative", false),
       SJ_B("mpc.warm_start", mpc_settings.warm_start),

@@ -182,7 +182,8 @@ def main():
     else:
         failures.append("no PIL summary or reference")
     if stats:
-        for key in ("mpc_overruns", "tick_overruns", "slcan_bad_lines", "slcan_rx_dropped", "tx_dropped"):
+        for key in ("mpc_overruns", "mpc_over_budget", "mpc_overruns_168MHz", "tick_overruns", "slcan_bad_lines",
+                    "slcan_rx_dropped", "tx_dropped"):
             if stats.get(key, 0) != 0:
                 failures.append(f"firmware {key} = {stats[key]}")
     summary["failures"] = failures

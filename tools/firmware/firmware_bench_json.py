@@ -14,6 +14,10 @@ Fields (sizes from the images' .size.json, made by cmake/SoftjointFirmware.cmake
                                 1 instruction = 1 ns; APB timer 1 counts in steps of 40 instructions)
   mpc_instructions_median, _max the MPC solves of the PIL run (median from a log histogram, within 3.1 %;
                                 max exact to 40 instructions)
+  mpc_budget_exhausted          solves of the PIL run that ran out of their work budget (best feasible plan used)
+  mpc_over_budget               solves whose measured instructions exceeded the work budget (must be 0)
+  mpc_overruns                  MPC steps skipped because the previous solve still held the mailbox (QEMU time)
+  mpc_overruns_168MHz           solves longer than the MPC period at 168 MHz, one instruction per cycle
   mps2_an386                    the mps2 image's own sizes and the rest of its statistics
   pil                           the PIL run's metrics, the references' and the differences (pil_summary.json)
 """
@@ -56,6 +60,10 @@ def main():
         "tick_instructions_max": stat("tick_instructions_max"),
         "mpc_instructions_median": stat("mpc_instructions_median"),
         "mpc_instructions_max": stat("mpc_instructions_max"),
+        "mpc_budget_exhausted": stat("mpc_budget_exhausted"),
+        "mpc_over_budget": stat("mpc_over_budget"),
+        "mpc_overruns": stat("mpc_overruns"),
+        "mpc_overruns_168MHz": stat("mpc_overruns_168MHz"),
         "sources": {
             "flash_bytes": "softjoint_stm32f405.size.json" if stm32 else "softjoint_stm32f405 not built",
             "ram_bytes": "softjoint_stm32f405.size.json (static: .data + .bss)" if stm32 else "not built",
@@ -71,7 +79,9 @@ def main():
     with open(a.out, "w") as f:
         json.dump(out, f, indent=2)
     print(json.dumps({k: out[k] for k in ("flash_bytes", "ram_bytes", "stack_bytes", "tick_instructions_max",
-                                          "mpc_instructions_median", "mpc_instructions_max", "pil_passed")},
+                                          "mpc_instructions_median", "mpc_instructions_max",
+                                          "mpc_budget_exhausted", "mpc_over_budget", "mpc_overruns",
+                                          "mpc_overruns_168MHz", "pil_passed")},
                      indent=2))
     return 0
 

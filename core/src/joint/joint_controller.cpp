@@ -318,6 +318,7 @@ MpcResult JointController::solve_position_stiffness(const MpcRequest& q) {
   r.status = solution.status;
   r.iterations = solution.iterations;
   r.usable = solution.status == SolveStatus::kSolved || solution.status == SolveStatus::kIterationCap;
+  r.budget_exhausted = solution.budget_exhausted;
   if (r.usable) {
     r.desired_kPa[0] = solution.first_input(0);
     r.desired_kPa[1] = solution.first_input(1);
@@ -346,6 +347,7 @@ void JointController::apply_mpc_result(const MpcResult& r) {
   status_.mpc_status = r.status;
   status_.mpc_iterations = r.iterations;
   ++status_.mpc_solves;
+  if (r.budget_exhausted) ++status_.mpc_budget_exhausted;
   if (r.mode == ControlMode::kBaselineMpc) baseline_input_rad_ = r.baseline_input_rad;
   if (r.usable) {
     desired_[0] = r.desired_kPa[0];

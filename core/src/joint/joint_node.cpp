@@ -305,6 +305,8 @@ void JointNode::queue_heartbeat() {
   m.heartbeat.mode = static_cast<proto::ControlMode>(s.mode);
   m.heartbeat.error_bits = s.latched_faults;
   m.heartbeat.loop_overrun = overrun_since_heartbeat_;
+  m.heartbeat.mpc_budget_exhausted = s.mpc_budget_exhausted != budget_exhausted_at_heartbeat_;
+  budget_exhausted_at_heartbeat_ = s.mpc_budget_exhausted;
   m.heartbeat.counter = heartbeat_counter_++;
   overrun_since_heartbeat_ = false;
   queue(m);

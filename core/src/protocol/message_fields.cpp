@@ -25,6 +25,7 @@ constexpr FieldInfo kHeartbeatFields[] = {
     {"mode", ""},
     {"error_bits", ""},
     {"loop_overrun", ""},
+    {"mpc_budget_exhausted", ""},
     {"counter", ""},
 };
 constexpr FieldInfo kEmergencyStopFields[] = {
@@ -103,7 +104,7 @@ constexpr FieldInfo kLockstepTickFields[] = {
 };
 
 constexpr MessageInfo kInfos[] = {
-    {MessageKind::kHeartbeat, 0x01, "heartbeat", "system", 5, kHeartbeatFields, 0xFF01FFFFFFFFFFFFu},
+    {MessageKind::kHeartbeat, 0x01, "heartbeat", "system", 6, kHeartbeatFields, 0xFF03FFFFFFFFFFFFu},
     {MessageKind::kEmergencyStop, 0x02, "emergency_stop", "system", 0, kEmergencyStopFields, 0x0000000000000000u},
     {MessageKind::kArmRequest, 0x03, "arm_request", "system", 1, kArmRequestFields, 0x00000000000000FFu},
     {MessageKind::kSetMode, 0x04, "set_mode", "system", 1, kSetModeFields, 0x00000000000000FFu},
@@ -148,7 +149,8 @@ bool get_field(const Message& message, uint8_t index, double* value) {
         case 1: *value = static_cast<double>(static_cast<uint8_t>(message.heartbeat.mode)); return true;
         case 2: *value = static_cast<double>(message.heartbeat.error_bits); return true;
         case 3: *value = static_cast<double>((message.heartbeat.loop_overrun ? 1.0 : 0.0)); return true;
-        case 4: *value = static_cast<double>(message.heartbeat.counter); return true;
+        case 4: *value = static_cast<double>((message.heartbeat.mpc_budget_exhausted ? 1.0 : 0.0)); return true;
+        case 5: *value = static_cast<double>(message.heartbeat.counter); return true;
         default: return false;
       }
     case MessageKind::kEmergencyStop:
@@ -285,6 +287,10 @@ bool set_field(Message* message, uint8_t index, double value) {
           message->heartbeat.loop_overrun = value != 0.0;
           return true;
         case 4:
+          if (!integral_in(value, 1.0)) return false;
+          message->heartbeat.mpc_budget_exhausted = value != 0.0;
+          return true;
+        case 5:
           if (!integral_in(value, 255.0)) return false;
           message->heartbeat.counter = static_cast<uint8_t>(value);
           return true;

@@ -62,6 +62,7 @@ EncodeStatus encode(uint8_t node, const Heartbeat& message, CanFrame* out) {
   }
   detail::put_bits(&payload, 16, 32, message.error_bits);
   detail::put_bits(&payload, 48, 1, message.loop_overrun ? 1u : 0u);
+  detail::put_bits(&payload, 49, 1, message.mpc_budget_exhausted ? 1u : 0u);
   detail::put_bits(&payload, 56, 8, message.counter);
   detail::store_frame(make_id(node, Heartbeat::kCommand), payload, out);
   return EncodeStatus::kOk;
@@ -88,6 +89,7 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Heartbeat* out
     value.error_bits = static_cast<uint32_t>(raw);
   }
   value.loop_overrun = detail::get_bits(payload, 48, 1) != 0;
+  value.mpc_budget_exhausted = detail::get_bits(payload, 49, 1) != 0;
   {
     const uint64_t raw = detail::get_bits(payload, 56, 8);
     value.counter = static_cast<uint8_t>(raw);

@@ -16,6 +16,8 @@ joint::ConfigError JointApp::boot(const joint::ControllerConfig& config, const j
   const joint::ConfigError e = node_.boot(config, settings);
   const float period_s = node_.controller().config().inner_period_s;
   inner_period_us_ = static_cast<uint64_t>(period_s * 1e6f + 0.5f);
+  mpc_period_work_ = static_cast<uint32_t>(static_cast<double>(period_s) *
+                                           node_.controller().config().mpc_period_ticks * kTargetCoreHz);
   if (e != joint::ConfigError::kOk) return e;
   ParameterRecord record;
   if (port_->load_parameters(&record)) {
@@ -151,6 +153,10 @@ void JointApp::mpc_work() {
   const joint::MpcResult result = controller_->solve_mpc_step(request);
   const uint32_t work = work_since(c0);
   stats_.mpc_work.add(work);
+  if (result.budget_exhausted) ++stats_.mpc_budget_exhausted;
+  const int budget = controller_->config().mpc_settings.work_budget;
+  if (budget > 0 && work > static_cast<uint32_t>(budget)) ++stats_.mpc_over_budget;
+  if (work > mpc_period_work_) ++stats_.mpc_overruns_target;
   mailbox_.finish(result, work);
 }
 

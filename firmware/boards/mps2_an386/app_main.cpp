@@ -56,6 +56,9 @@ void print_stats() {
   out.value("mpc_requests", s.mpc_requests);
   out.value("mpc_applied", s.mpc_applied);
   out.value("mpc_overruns", s.mpc_overruns);
+  out.value("mpc_budget_exhausted", s.mpc_budget_exhausted);
+  out.value("mpc_over_budget", s.mpc_over_budget);
+  out.value("mpc_overruns_168MHz", s.mpc_overruns_target);
   out.value("tick_overruns", s.tick_overruns);
   out.value("node_overruns", c.overruns);
   out.value("tx_dropped", s.tx_dropped);

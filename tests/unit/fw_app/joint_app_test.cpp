@@ -202,6 +202,60 @@ TEST_F(JointAppTest, AStepDueWhileTheLastSolveRunsIsAnOverrunInTheHeartbeat) {
   EXPECT_TRUE(hb.loop_overrun);
 }
 
+// Budget exhaustion (issue 11): with the smallest work budget and a far goal, the solves after the step end
+// early by design. The MPC context still finishes every solve before the next one falls due (no MPC overrun),
+// the inner tick keeps running, the plan applied is the solver's best feasible one, and the event is counted
+// by the controller and the app and flagged in the next heartbeat (and only in that one).
+TEST_F(JointAppTest, AnExhaustedBudgetIsCountedAndFlaggedInTheHeartbeatWithoutAnOverrun) {
+  joint::ControllerConfig config;
+  default_controller_config(&config);
+  config.mpc_settings.work_budget = control::mpc::kMinimumWorkBudget;
+  config.mpc_settings.max_iterations = 1000;
+  ASSERT_EQ(app_.boot(config, joint::JointNodeSettings{}), joint::ConfigError::kOk);
+  at_rest();
+  for (int i = 0; i < 20; ++i) tick();
+  arm_into_mpc();
+  proto::Setpoint goal;
+  goal.theta_goal_rad = 1.0f;
+  goal.stiffness_pressure_kPa = 60.0f;
+  port_.system_in.push_back(frame(goal));
+  for (int i = 0; i < 60; ++i) {
+    tick();
+    app_.mpc_work();  // the MPC context runs between ticks: each solve ends before the next one is due
+  }
+  ASSERT_EQ(app_.node().controller().status().state, joint::JointState::kClosedLoop);
+  const uint32_t exhausted = app_.stats().mpc_budget_exhausted;
+  EXPECT_GT(exhausted, 0u);
+  EXPECT_EQ(app_.node().controller().status().mpc_budget_exhausted, exhausted);
+  EXPECT_EQ(app_.stats().mpc_overruns, 0u);
+  EXPECT_EQ(app_.stats().ticks, 80u);
+  EXPECT_GT(app_.stats().mpc_applied, 15u);
+  // The desired pressures stay within the hard box whatever the solves did.
+  for (const float p : app_.node().controller().status().desired_pressure_kPa) {
+    EXPECT_GE(p, static_cast<float>(config.mpc_limits.pressure_min_kPa));
+    EXPECT_LE(p, static_cast<float>(config.mpc_limits.pressure_max_kPa));
+  }
+  port_.system_out.clear();
+  for (int i = 0; i < 100; ++i) {  // the next heartbeat
+    tick();
+    app_.mpc_work();
+  }
+  proto::Heartbeat hb;
+  ASSERT_TRUE(sent(&hb));
+  EXPECT_TRUE(hb.mpc_budget_exhausted);
+  EXPECT_FALSE(hb.loop_overrun);
+  EXPECT_EQ(app_.stats().mpc_overruns, 0u);
+  // The flag is cleared once a heartbeat went out: it says whether a solve ran out since the last one.
+  const uint32_t before = app_.stats().mpc_budget_exhausted;
+  port_.system_out.clear();
+  for (int i = 0; i < 100; ++i) {
+    tick();
+    app_.mpc_work();
+  }
+  ASSERT_TRUE(sent(&hb));
+  EXPECT_EQ(hb.mpc_budget_exhausted, app_.stats().mpc_budget_exhausted != before);
+}
+
 TEST_F(JointAppTest, ALateInnerTickIsCountedAsAnOverrun) {
   boot();
   at_rest();

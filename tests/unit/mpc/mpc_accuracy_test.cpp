@@ -10,7 +10,7 @@
 #include "mpc_scenario.hpp"
 #include "random_problems.hpp"
 #include "reference_qp.hpp"
-#include "softjoint/control/mpc/mpc_solver.hpp"
+#include "softjoint/control/mpc/mpc_solver_impl.hpp"
 
 namespace softjoint::control::mpc {
 namespace {
@@ -32,6 +32,7 @@ template <typename S, typename Work = double>
 double solver_gap(const Problem& p, double exact_objective, GapStats* out) {
   MpcSettings s;
   s.max_iterations = kAccuracyCap;
+  s.work_budget = 0;  // to convergence: the accuracy of the method, not of the budget
   MpcSolver<S, 20, Work> solver;
   EXPECT_EQ(solver.configure(p.model, p.weights, p.limits, s), ConfigStatus::kOk);
   Reference<S, 20> r;
@@ -137,14 +138,21 @@ TEST(MpcAccuracy, ClosedLoopTrackingMatchesTheExactSolver) {
           return model::InputVector<double>(sol.first_input.template cast<double>());
         });
   };
+  // The method to convergence (no work budget), and the firmware's solver at the default budget.
+  MpcSettings unbounded;
+  unbounded.work_budget = 0;
   MpcSolver<float, 20> solver;
   MpcSolver<float, 20, float> solver32;
-  ASSERT_EQ(solver.configure(m, MpcWeights{}, MpcLimits{}, MpcSettings{}), ConfigStatus::kOk);
-  ASSERT_EQ(solver32.configure(m, MpcWeights{}, MpcLimits{}, MpcSettings{}), ConfigStatus::kOk);
+  MpcSolver<float, 20, float> budgeted;
+  ASSERT_EQ(solver.configure(m, MpcWeights{}, MpcLimits{}, unbounded), ConfigStatus::kOk);
+  ASSERT_EQ(solver32.configure(m, MpcWeights{}, MpcLimits{}, unbounded), ConfigStatus::kOk);
+  ASSERT_EQ(budgeted.configure(m, MpcWeights{}, MpcLimits{}, MpcSettings{}), ConfigStatus::kOk);
   int not_solved = 0;
   int not_solved32 = 0;
+  int not_solved_budget = 0;
   const double iae = run_with(solver, &not_solved);
   const double iae32 = run_with(solver32, &not_solved32);
+  const double iae_budget = run_with(budgeted, &not_solved_budget);
   const double iae_exact = mpc_test::run_closed_loop(
       dt, seconds_per_step,
       [&](const model::StateVector<double>& x, const model::InputVector<double>& u, double goal) {
@@ -156,15 +164,21 @@ TEST(MpcAccuracy, ClosedLoopTrackingMatchesTheExactSolver) {
         return model::InputVector<double>(mpc_test::solve_reference(p).inputs.col(0));
       });
   EXPECT_GT(iae_exact, 0.01);  // the steps do produce tracking error
-  std::printf("closed loop IAE %.6f rad s (float32 throughout %.6f), exact %.6f, ratio %.6f (%.6f), "
-              "%d (%d) solves at the cap\n", iae, iae32, iae_exact, iae / iae_exact, iae32 / iae_exact, not_solved,
-              not_solved32);
+  std::printf("closed loop IAE %.6f rad s (float32 throughout %.6f, at the default budget %.6f), exact %.6f, "
+              "ratio %.6f (%.6f, %.6f), %d (%d, %d) solves at the cap or the budget\n", iae, iae32, iae_budget,
+              iae_exact, iae / iae_exact, iae32 / iae_exact, iae_budget / iae_exact, not_solved, not_solved32,
+              not_solved_budget);
   EXPECT_NEAR(iae / iae_exact, 1.0, 0.005);
   EXPECT_NEAR(iae32 / iae_exact, 1.0, 0.005);
   // The default cap (25) is reached only in the first few samples after each goal step (the inputs are then
   // feasible but not yet optimal, and the tracking is unaffected).
   EXPECT_LT(not_solved, mpc_test::scenario_samples(dt, seconds_per_step) / 10);
   EXPECT_LT(not_solved32, mpc_test::scenario_samples(dt, seconds_per_step) / 10);
+  // At the default budget the first solves after each goal step end early (they would need 20-25 dual steps
+  // of 20-40 k instructions each): the price in tracking, measured on these 0.25 s steps (mostly transient),
+  // is BUDGET_IAE_MEASURED; bounded here so that it cannot grow unnoticed.
+  EXPECT_LE(iae_budget / iae_exact, 1.08);
+  EXPECT_LT(not_solved_budget, mpc_test::scenario_samples(dt, seconds_per_step) / 4);
 }
 
 }  // namespace

@@ -2,14 +2,16 @@
 // start, the fixed-memory promise.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 
 #include "mpc_scenario.hpp"
 #include "random_problems.hpp"
 #include "reference_qp.hpp"
-#include "softjoint/control/mpc/mpc_solver.hpp"
+#include "softjoint/control/mpc/mpc_solver_impl.hpp"
 
 namespace softjoint::control::mpc {
 namespace {
@@ -52,6 +54,11 @@ TEST(MpcConfig, RejectsBadInputsWithAReason) {
   MpcSettings bad_s = s;
   bad_s.max_iterations = 0;
   EXPECT_EQ(validate(m, w, l, bad_s), ConfigStatus::kBadSettings);
+  bad_s = s;
+  bad_s.work_budget = kMinimumWorkBudget - 1;  // too small to finish a solve of the empty set
+  EXPECT_EQ(validate(m, w, l, bad_s), ConfigStatus::kBadSettings);
+  bad_s.work_budget = 0;  // no budget
+  EXPECT_EQ(validate(m, w, l, bad_s), ConfigStatus::kOk);
   auto bad_m = m;
   bad_m.Ad(0, 0) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(validate(bad_m, w, l, s), ConfigStatus::kNonFiniteModel);
@@ -151,6 +158,7 @@ TEST(MpcSolve, WarmStartFromLargeActiveSetsMatchesAColdSolve) {
   std::mt19937 rng(77u);
   MpcSettings warm;
   warm.max_iterations = 2000;
+  warm.work_budget = 0;
   MpcSettings cold = warm;
   cold.warm_start = false;
   int compared = 0;
@@ -184,6 +192,7 @@ TEST(MpcSolve, WarmStartGivesTheSameSolutionWithFewerIterations) {
   const auto m = mpc_test::scenario_model(1.0 / 300.0);
   MpcSettings warm;
   warm.max_iterations = 2000;
+  warm.work_budget = 0;
   MpcSettings cold = warm;
   cold.warm_start = false;
   MpcSolver<double, 20> a;
@@ -208,6 +217,131 @@ TEST(MpcSolve, WarmStartGivesTheSameSolutionWithFewerIterations) {
     x = m.step(x, u);
   }
   EXPECT_LT(warm_iterations, cold_iterations / 2);
+}
+
+// Sequential clamping onto the hard constraints (as the solver projects its plans), in double.
+Eigen::MatrixXd projected(const Problem& p, Eigen::MatrixXd u) {
+  const double dp = p.limits.pressure_step_max_kPa;
+  model::InputVector<double> last = p.previous_input;
+  for (int i = 0; i < 2; ++i) {
+    last(i) = std::clamp(last(i), p.limits.pressure_min_kPa - dp, p.limits.pressure_max_kPa + dp);
+  }
+  for (int k = 0; k < p.horizon; ++k) {
+    for (int i = 0; i < 2; ++i) {
+      const double lo = std::max(p.limits.pressure_min_kPa, last(i) - dp);
+      const double hi = std::min(p.limits.pressure_max_kPa, last(i) + dp);
+      u(i, k) = std::clamp(u(i, k), lo, hi);
+      last(i) = u(i, k);
+    }
+  }
+  return u;
+}
+
+// The work budget (issue 11): whatever the state, goal, limits and active set, a solve charges at most its
+// budget, returns inputs within the hard constraints, and when the budget ends it early, the plan is the better
+// of its iterate and the previous plan shifted by one stage (never worse than the shifted plan). Random
+// instances, cold and then warm along their own closed loop, at the smallest accepted budget, a middle one and
+// the default (float32 throughout, the firmware's solver).
+TEST(MpcBudget, EverySolveStaysWithinItsBudgetAndAnEarlyEndKeepsTheBestFeasiblePlan) {
+  std::mt19937 rng(11u);
+  int exhausted = 0;
+  int used_previous = 0;
+  int compared_with_previous = 0;
+  for (const int budget : {kMinimumWorkBudget, 150000, kDefaultWorkBudget}) {
+    for (int instance = 0; instance < 40; ++instance) {
+      Problem p = mpc_test::random_problem(rng, 1.0 / 300.0, 20);
+      MpcSettings s;
+      s.max_iterations = 1000;  // the budget, not the cap, ends these solves
+      s.work_budget = budget;
+      MpcSolver<float, 20, float> solver;
+      ASSERT_EQ(solver.configure(p.model, p.weights, p.limits, s), ConfigStatus::kOk);
+      const auto r = to_reference<float>(p);
+      Eigen::MatrixXd previous_plan;
+      for (int k = 0; k < 4; ++k) {
+        const auto& sol = solver.solve(p.x0.cast<float>(), p.previous_input.cast<float>(), r);
+        ASSERT_NE(sol.status, SolveStatus::kNumericalTrouble) << "instance " << instance;
+        EXPECT_LE(sol.work, budget) << "instance " << instance << " solve " << k;
+        EXPECT_GT(sol.work, 0);
+        const Eigen::MatrixXd inputs = sol.inputs.cast<double>();
+        EXPECT_LE(mpc_test::hard_constraint_violation(p, inputs), 1e-4) << "instance " << instance;
+        EXPECT_EQ(sol.budget_exhausted, sol.status == SolveStatus::kIterationCap) << "instance " << instance;
+        if (sol.budget_exhausted) {
+          ++exhausted;
+          used_previous += sol.used_previous_plan;
+          if (k > 0) {
+            // The previous plan shifted by one stage, the last stage repeated, projected for this step.
+            Eigen::MatrixXd shifted(2, 20);
+            shifted.leftCols(19) = previous_plan.rightCols(19);
+            shifted.col(19) = previous_plan.col(19);
+            const double shifted_cost = mpc_test::evaluate_cost(p, projected(p, shifted));
+            EXPECT_LE(mpc_test::evaluate_cost(p, inputs), shifted_cost * (1.0 + 1e-5) + 1e-6)
+                << "instance " << instance << " solve " << k;
+            ++compared_with_previous;
+          }
+        } else {
+          EXPECT_FALSE(sol.used_previous_plan);
+        }
+        previous_plan = inputs;
+        p.previous_input = sol.first_input.cast<double>();
+        p.x0 = p.model.step(p.x0, p.previous_input);
+      }
+    }
+  }
+  std::printf("budget exhausted in %d solves (previous plan used in %d), %d compared with the shifted plan\n",
+              exhausted, used_previous, compared_with_previous);
+  EXPECT_GT(exhausted, 50);           // the instances do run into the budget
+  EXPECT_GT(compared_with_previous, 20);
+  EXPECT_GT(used_previous, 0);        // both candidates win sometimes
+  EXPECT_LT(used_previous, exhausted);
+}
+
+// The defect of issue 11: when the final active set is empty (a settled sample), the float32 solver returned
+// u_free = -H^-1 q (or the shifted iterate) without its refinement from the true KKT residuals, off by
+// 0.056 kPa at the median. Settled samples of the paper's closed loop (the last samples of each 1 s step),
+// float32 throughout with the default settings, against the exact reference.
+TEST(MpcSolve, SettledClosedLoopSamplesMatchTheExactSolver) {
+  const double dt = 1.0 / 300.0;
+  const double seconds_per_step = 1.0;
+  const auto m = mpc_test::scenario_model(dt);
+  MpcSolver<float, 20, float> solver;
+  ASSERT_EQ(solver.configure(m, MpcWeights{}, MpcLimits{}, MpcSettings{}), ConfigStatus::kOk);
+  const int per_step = static_cast<int>(std::lround(seconds_per_step / dt));
+  int n = 0;
+  int checked = 0;
+  double worst_gap = 0.0;
+  double worst_input = 0.0;
+  mpc_test::run_closed_loop(
+      dt, seconds_per_step,
+      [&](const model::StateVector<double>& x, const model::InputVector<double>& u, double goal) {
+        const auto t = mpc_test::pressure_targets(goal, mpc_test::kStiffnessPressure_kPa);
+        const auto& sol = solver.solve(x.cast<float>(), u.cast<float>(),
+                                       constant_reference<float, 20>(static_cast<float>(t.theta_goal_rad),
+                                                                     static_cast<float>(t.pressure_target0_kPa),
+                                                                     static_cast<float>(t.pressure_target1_kPa)));
+        const model::InputVector<double> applied = sol.first_input.cast<double>();
+        if (n++ % per_step >= per_step - 12) {  // settled: the last 40 ms of each step
+          Problem p;
+          p.model = m;
+          p.x0 = x;
+          p.previous_input = u;
+          p.reference.assign(20, t);
+          const auto exact = mpc_test::solve_reference(p);
+          if (exact.converged) {
+            // Settled at the targets, the optimum is close to zero: the gap is relative to max(J*, 1).
+            const double gap = (mpc_test::evaluate_cost(p, sol.inputs.cast<double>()) - exact.objective) /
+                               std::max(exact.objective, 1.0);
+            worst_gap = std::max(worst_gap, gap);
+            worst_input = std::max(worst_input, (applied - exact.inputs.col(0)).cwiseAbs().maxCoeff());
+            ++checked;
+          }
+        }
+        return applied;
+      });
+  std::printf("settled samples: %d, worst objective gap %.3g, worst first-input difference %.3g kPa\n", checked,
+              worst_gap, worst_input);
+  EXPECT_GE(checked, 100);
+  EXPECT_LE(worst_gap, 1e-6);     // measured 2.9e-9
+  EXPECT_LE(worst_input, 0.01);   // measured 0.0023 kPa
 }
 
 TEST(MpcSolve, DoesNotAllocate) {

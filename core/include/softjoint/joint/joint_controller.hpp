@@ -69,6 +69,7 @@ struct MpcResult {
   control::mpc::SolveStatus status = control::mpc::SolveStatus::kNotConfigured;
   int iterations = 0;
   bool usable = false;                     // desired_kPa holds a solution (solved, or the iteration cap)
+  bool budget_exhausted = false;           // the solve ran out of its work budget (the plan is the best feasible)
   float desired_kPa[2] = {0.0f, 0.0f};
   float baseline_input_rad = 0.0f;         // kBaselineMpc: the new theta_e
 };
@@ -88,6 +89,7 @@ struct ControllerStatus {
   control::mpc::SolveStatus mpc_status = control::mpc::SolveStatus::kNotConfigured;
   int mpc_iterations = 0;
   uint32_t mpc_solves = 0;
+  uint32_t mpc_budget_exhausted = 0;       // solves that ran out of their work budget (MpcSettings::work_budget)
 };
 
 class JointController {

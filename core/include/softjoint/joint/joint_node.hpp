@@ -164,6 +164,7 @@ class JointNode {
   uint64_t next_telemetry_us_ = 0;
   uint8_t heartbeat_counter_ = 0;
   bool overrun_since_heartbeat_ = false;
+  uint32_t budget_exhausted_at_heartbeat_ = 0;  // ControllerStatus::mpc_budget_exhausted when the last heartbeat went
   float last_compute_s_ = 0.0f;
   bool last_tick_ran_mpc_ = false;
 

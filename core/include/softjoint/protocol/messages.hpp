@@ -113,6 +113,7 @@ struct Heartbeat {
   ControlMode mode = ControlMode::kVent;
   uint32_t error_bits = 0;  // 0..4294967295
   bool loop_overrun = false;  // a control period missed its deadline since the last heartbeat
+  bool mpc_budget_exhausted = false;  // an MPC solve ran out of its work budget since the last heartbeat (its plan: the best feasible one)
   uint8_t counter = 0;  // 0..255, wraps at 256
 };
 

@@ -15,7 +15,8 @@ const char* to_string(ConfigStatus status) {
     case ConfigStatus::kBadPressureLimits: return "pressure_min_kPa must be < pressure_max_kPa (both finite)";
     case ConfigStatus::kBadPressureStep: return "pressure_step_max_kPa must be finite and > 0";
     case ConfigStatus::kBadSettings:
-      return "settings: max_iterations must be >= 1, tolerance and dependent_pivot finite";
+      return "settings: max_iterations must be >= 1, tolerance and dependent_pivot finite, work_budget <= 0 or "
+             ">= kMinimumWorkBudget";
     case ConfigStatus::kSingularSystem: return "the condensed Hessian is not positive definite";
   }
   return "unknown";
@@ -58,7 +59,8 @@ ConfigStatus validate(const model::DiscreteModel<double>& model, const MpcWeight
   if (!std::isfinite(l.pressure_step_max_kPa) || !(l.pressure_step_max_kPa > 0.0)) {
     return ConfigStatus::kBadPressureStep;
   }
-  if (s.max_iterations < 1 || !std::isfinite(s.tolerance) || !std::isfinite(s.dependent_pivot)) {
+  if (s.max_iterations < 1 || !std::isfinite(s.tolerance) || !std::isfinite(s.dependent_pivot) ||
+      (s.work_budget > 0 && s.work_budget < kMinimumWorkBudget)) {
     return ConfigStatus::kBadSettings;
   }
   return ConfigStatus::kOk;

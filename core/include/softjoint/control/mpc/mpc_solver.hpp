@@ -63,7 +63,8 @@ template <typename Scalar>
 constexpr double default_tolerance() {
   return sizeof(Scalar) >= sizeof(double) ? 1e-9 : 1e-4;
 }
-inline constexpr int kRefinementPasses = 2;
+inline constexpr int kRefinementPasses = 2;  // at most, per refinement (see refine())
+inline constexpr double kRefineAgain = 1.0;    // second pass when the first one's decrement exceeds this x cost
 inline constexpr int kRefineEverySteps = 10;
 template <typename Scalar>
 constexpr double default_dependent_pivot() {
@@ -87,132 +88,21 @@ class MpcSolverCore {
   // Validates everything, condenses the problem and precomputes H^-1, G H^-1 and G H^-1 G' in place, in Scalar.
   // Not real-time: call it at start-up and when the model, weights, limits or dt change. Needs about 2 KB of
   // stack (the impulse responses in double). On failure the solver stays (or becomes) unconfigured and solve()
-  // holds the previous input.
+  // holds the previous input. Defined in mpc_solver_impl.hpp.
   ConfigStatus configure(const model::DiscreteModel<double>& m, const MpcWeights& w, const MpcLimits& l,
-                         const MpcSettings& s) {
-    configured_ = false;
-    has_warm_start_ = false;
-    const ConfigStatus status = validate(m, w, l, s);
-    if (status != ConfigStatus::kOk) return status;
-
-    // Impulse responses Ad^i Bd, i = 0..T-1: the effect of u[j] on x[j + 1 + i].
-    std::array<Eigen::Matrix<double, kNx, kNu>, T> impulse;
-    impulse[0] = m.Bd;
-    for (size_t i = 1; i < impulse.size(); ++i) impulse[i] = m.Ad * impulse[i - 1];
-    for (int k = 1; k <= T; ++k) stage_weight_.col(k - 1) = stage_state_weight(w, k, T).template cast<Scalar>();
-    const double ps = 0.5 * (l.pressure_max_kPa - l.pressure_min_kPa);
-    // Hessian entry (i, j) in kPa, i = kNu a + ci, j = kNu b + cj: 2 sum_{k > max(a, b)} g_{k-1-a}' Q_k g_{k-1-b}
-    // plus the input-rate term 2 W_du D'D (D the first differences, u[-1] fixed: its part is linear, per solve).
-    auto hessian_entry = [&](int i, int j) {
-      const int a = i / kNu, b = j / kNu;
-      double h = 0.0;
-      for (int k = (a > b ? a : b) + 1; k <= T; ++k) {
-        const model::StateVector<double> q = stage_state_weight(w, k, T);
-        const auto gi = impulse[static_cast<size_t>(k - 1 - a)].col(i % kNu);
-        const auto gj = impulse[static_cast<size_t>(k - 1 - b)].col(j % kNu);
-        h += 2.0 * gi.dot(q.asDiagonal() * gj);
-      }
-      const double c = 2.0 * w.input_rate_per_kPa2;
-      if (c > 0.0) {
-        if (i == j) h += (a + 1 < T) ? 2.0 * c : c;
-        if (i - j == kNu || j - i == kNu) h -= c;
-      }
-      return h;
-    };
-    // Scaled Hessian: u = ps u_s, cost / c with c the largest diagonal.
-    double c = 0.0;
-    for (int i = 0; i < kN; ++i) c = std::fmax(c, hessian_entry(i, i) * ps * ps);
-    if (!(c > 0.0) || !std::isfinite(c)) return ConfigStatus::kSingularSystem;
-    for (int i = 0; i < kN; ++i) {
-      for (int j = 0; j <= i; ++j) hinv_[packed(i, j)] = static_cast<Scalar>(hessian_entry(i, j) * ps * ps / c);
-    }
-    if (!invert_packed_in_place()) return ConfigStatus::kSingularSystem;
-    // The angle rows: theta[k] = theta_free[k] + sum_{j <= k} g_{k-j} u[j] (Toeplitz), scaled inputs.
-    for (int i = 0; i < T; ++i) {
-      for (int ci = 0; ci < kNu; ++ci) {
-        angle_impulse_[ix(kNu * i + ci)] = static_cast<Scalar>(impulse[ix(i)](model::kTheta, ci) * ps);
-      }
-    }
-    // M = G H^-1 (row k: H^-1 times row k of G) and N = G H^-1 G'.
-    for (int k = 0; k < T; ++k) {
-      for (int q = 0; q < kN; ++q) {
-        Scalar v = Scalar(0);
-        for (int col = 0; col < kNu * (k + 1); ++col) v += angle_entry(k, col) * hinv(col, q);
-        angle_hinv_[ix(k * kN + q)] = v;
-      }
-    }
-    for (int k1 = 0; k1 < T; ++k1) {
-      for (int k2 = 0; k2 <= k1; ++k2) {
-        Scalar v = Scalar(0);
-        for (int col = 0; col < kNu * (k2 + 1); ++col) v += angle_hinv_[ix(k1 * kN + col)] * angle_entry(k2, col);
-        angle_gram_[ix(k1 * (k1 + 1) / 2 + k2)] = v;
-      }
-    }
-    bool finite = true;
-    for (const Scalar v : hinv_) finite = finite && std::isfinite(v);
-    for (const Scalar v : angle_hinv_) finite = finite && std::isfinite(v);
-    if (!finite) return ConfigStatus::kSingularSystem;
-
-    ad_ = m.Ad.template cast<Scalar>();
-    bd_ = m.Bd.template cast<Scalar>();
-    pressure_scale_ = static_cast<Scalar>(ps);
-    gradient_scale_ = static_cast<Scalar>(ps / c);  // d(cost/c)/d(u_s) = (ps / c) d(cost)/d(u)
-    penalty_ = static_cast<Scalar>(w.angle_violation_per_rad);
-    penalty_scaled_ = static_cast<Scalar>(w.angle_violation_per_rad / c);
-    input_rate_weight_ = static_cast<Scalar>(w.input_rate_per_kPa2);
-    tolerance_ = static_cast<Scalar>(s.tolerance > 0.0 ? s.tolerance : default_tolerance<Scalar>());
-    dependent_pivot_ = static_cast<Scalar>(s.dependent_pivot > 0.0 ? s.dependent_pivot
-                                                                   : default_dependent_pivot<Scalar>());
-    max_iterations_ = s.max_iterations;
-    warm_start_enabled_ = s.warm_start;
-    p_min_ = static_cast<Scalar>(l.pressure_min_kPa);
-    p_max_ = static_cast<Scalar>(l.pressure_max_kPa);
-    dp_max_ = static_cast<Scalar>(l.pressure_step_max_kPa);
-    theta_min_ = static_cast<Scalar>(l.theta_min_rad);
-    theta_max_ = static_cast<Scalar>(l.theta_max_rad);
-    configured_ = true;
-    return ConfigStatus::kOk;
-  }
+                         const MpcSettings& s);
 
   // One MPC step. x0: the measured (filtered) state; previous_input: P_D[-1], the input applied last;
-  // reference: stages 1..T. Never allocates; the time is bounded by max_iterations. The returned reference
-  // stays valid until the next call.
+  // reference: stages 1..T. Never allocates; the work is bounded by the work budget (and the step count by
+  // max_iterations). The returned reference stays valid until the next call. Defined in mpc_solver_impl.hpp.
   const Solution& solve(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& previous_input,
-                        const Reference<Scalar, T>& reference) {
-    solution_.iterations = 0;
-    solution_.primal_residual = Scalar(0);
-    solution_.dual_residual = Scalar(0);
-    const model::InputVector<Scalar> u_prev = effective_previous_input(previous_input);
-    for (int k = 0; k < T; ++k) {
-      reference_(0, k) = reference[ix(k)].theta_goal_rad;
-      reference_(1, k) = reference[ix(k)].pressure_target0_kPa;
-      reference_(2, k) = reference[ix(k)].pressure_target1_kPa;
-    }
-    if (!configured_) return hold(x0, u_prev, SolveStatus::kNotConfigured);
-    if (!x0.allFinite() || !previous_input.allFinite() || !reference_.allFinite()) {
-      has_warm_start_ = false;
-      return hold(x0, u_prev, SolveStatus::kNumericalTrouble);
-    }
-    prepare(x0, u_prev);
-    SolveStatus status = SolveStatus::kSolved;
-    if (has_warm_start_ && warm_start_enabled_) {
-      shift_active_set();
-      if (!solve_equality_set()) status = SolveStatus::kNumericalTrouble;
-    } else {
-      start_cold();
-    }
-    if (status != SolveStatus::kNumericalTrouble) status = iterate();
-    if (status == SolveStatus::kNumericalTrouble) {
-      has_warm_start_ = false;
-      return hold(x0, u_prev, status);
-    }
-    has_warm_start_ = true;
-    finish(x0, u_prev, pressure_scale_ * u_, status);
-    return solution_;
-  }
+                        const Reference<Scalar, T>& reference);
 
   // Drops the warm start (e.g. after a mode change); the next solve starts from an empty active set.
-  void reset_warm_start() { has_warm_start_ = false; }
+  void reset_warm_start() {
+    has_warm_start_ = false;
+    previous_plan_valid_ = false;
+  }
   // Changes the cap without re-configuring (e.g. to spend a spare time budget).
   void set_max_iterations(int n) { max_iterations_ = n < 1 ? 1 : n; }
   int max_iterations() const { return max_iterations_; }
@@ -294,30 +184,11 @@ class MpcSolverCore {
     return e;
   }
 
-  // Per-solve data: the free response (inputs zero), the gradient by the adjoint recursion, the bounds and the
-  // unconstrained minimizer.
+  // Per-solve data: the free response (inputs zero) and the bounds.
   void prepare(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& u_prev) {
     x0_ = x0;
     u_prev_ = u_prev;
-    model::StateVector<Scalar> x = x0;
-    for (int k = 0; k < T; ++k) {
-      x = ad_ * x;
-      theta_free_(k) = x(model::kTheta);
-      model::StateVector<Scalar> e = x;
-      e(model::kTheta) -= reference_(0, k);
-      e(model::kP0) -= reference_(1, k);
-      e(model::kP1) -= reference_(2, k);
-      error_free_.col(k) = stage_weight_.col(k).cwiseProduct(e);
-    }
-    // gradient of sum_k e_k' W_k e_k wrt u[j] = 2 Bd' lambda_{j+1}, lambda_k = W_k e_k + Ad' lambda_{k+1}.
-    model::StateVector<Scalar> lambda = model::StateVector<Scalar>::Zero();
-    for (int k = T - 1; k >= 0; --k) {
-      lambda = error_free_.col(k) + ad_.transpose() * lambda;
-      gradient_.template segment<kNu>(kNu * k) = (Scalar(2) * gradient_scale_) * (bd_.transpose() * lambda);
-    }
-    if (input_rate_weight_ > Scalar(0)) {
-      gradient_.template head<kNu>() -= (Scalar(2) * gradient_scale_ * input_rate_weight_) * u_prev;
-    }
+    simulate(Vec::Zero(), nullptr, &theta_free_);
     const Scalar inv_ps = Scalar(1) / pressure_scale_;
     lower_.template head<kN>().setConstant(p_min_ * inv_ps);
     upper_.template head<kN>().setConstant(p_max_ * inv_ps);
@@ -327,22 +198,24 @@ class MpcSolverCore {
     upper_.template segment<kNu>(kN) += u_prev * inv_ps;
     lower_.template tail<T>() = Eigen::Matrix<Scalar, T, 1>::Constant(theta_min_) - theta_free_;
     upper_.template tail<T>() = Eigen::Matrix<Scalar, T, 1>::Constant(theta_max_) - theta_free_;
-    multiply_hinv(gradient_, &u_free_);
-    u_free_ = -u_free_;
   }
 
-  // The empty active set: u = u_free.
+  // The empty active set: u = u_free = -H^-1 q, q the gradient at u = 0 (not refined yet: the solve refines
+  // its final set).
   void start_cold() {
     role_.fill(kRoleFree);
     n_active_ = 0;
     y_.setZero();
-    u_ = u_free_;
+    simulate(Vec::Zero(), &residual_, nullptr);
+    multiply_hinv(residual_, &u_);
+    u_ = -u_;
     multiply_a(u_, &a_);
   }
 
-  // The previous active set (roles, sides and saturated multipliers), one stage later; the last stage repeats
-  // the one before.
+  // The previous active set (roles, sides, multipliers) and iterate, one stage later; the last stage repeats
+  // the one before. The iterate is only the starting point of the Newton steps that solve the shifted set.
   void shift_active_set() {
+    u_.template head<kN - kNu>() = u_.template tail<kN - kNu>().eval();
     auto shift = [this](int offset, int count, int stride) {
       for (int i = 0; i + stride < count; ++i) {
         role_[ix(offset + i)] = role_[ix(offset + i + stride)];
@@ -489,15 +362,6 @@ class MpcSolverCore {
   // W~(i, j) = s_i s_j W(i, j): the matrix of the equality set with the sides applied.
   Scalar signed_w(int i, int j, signed char sj) const { return Scalar(side_[ix(i)] * sj) * w_entry(i, j); }
 
-  // u = u_free - H^-1 A' y and a = A u, from scratch.
-  void primal_from_dual() {
-    u_ = u_free_;
-    for (int i = 0; i < kRows; ++i) {
-      if (y_(i) != Scalar(0)) add_h(i, -y_(i), &u_);
-    }
-    multiply_a(u_, &a_);
-  }
-
   // --- The factor L L' = W~_EE of the equality set, packed by rows, kept up to date as rows enter and leave.
   Scalar& l_at(int r, int c) { return factor_[packed(r, c)]; }
   // z = L^-1 (W~_E,target) for a candidate row with side s; returns W~_pp - z'z (the Schur complement).
@@ -584,68 +448,70 @@ class MpcSolverCore {
     }
   }
 
-  // Multipliers of the equality set E from scratch (a_E = b_E), given the saturated rows; drops rows whose
-  // multiplier comes out with the wrong sign (most negative first) and saturates soft rows beyond the penalty,
-  // until the set is dual feasible. The warm start (the shifted set of the previous solve) goes through here.
-  bool solve_equality_set() {
-    for (int i = 0; i < kRows; ++i) {
-      if (role_[ix(i)] != kRoleSaturated) y_(i) = Scalar(0);
-    }
+  // The shifted set solved: Newton steps on the KKT system of the equality set E (saturated rows fixed at the
+  // penalty) from the shifted iterate, each followed by the check of the multipliers: the most negative one's
+  // row leaves, soft rows beyond the penalty saturate, until the set is dual feasible. One Newton step solves
+  // the set exactly (up to rounding) from any starting point, so a settled sample (the same set again, the
+  // empty set included) costs one pass. kOutOfBudget: the budget ended it (the next solve starts from there).
+  enum class SetResult { kRefined, kTrouble, kOutOfBudget };
+  SetResult solve_equality_set() {
+    multiply_a(u_, &a_);
+    if (!afford(work_refactor(n_active_) + work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
+    charge(work_refactor(n_active_));
     refactor();
-    bool saturation_changed = true;
     for (int guard = 0; guard <= kRows; ++guard) {
-      // a_ under the saturated rows' multipliers alone (the equality rows' still zero).
-      if (saturation_changed) primal_from_dual();
-      saturation_changed = false;
-      if (n_active_ == 0) return a_.allFinite();
-      for (int r = 0; r < n_active_; ++r) z_[ix(r)] = signed_gap(active_[ix(r)]);
-      forward(&z_);
-      backward(&z_);
+      if (!afford(work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
+      refine(refine_passes_affordable(), true);
+      if (!a_.allFinite()) return SetResult::kTrouble;
       // The most negative multiplier's row leaves, then the rest are solved again (dropping every wrong-sign
       // row at once was measured: cheaper per loop, but it loses rows that belong and costs more dual steps).
       int worst = -1;
       Scalar worst_value = Scalar(0);
+      bool saturated = false;
       for (int r = 0; r < n_active_; ++r) {
-        if (!std::isfinite(z_[ix(r)])) return false;
-        if (z_[ix(r)] < worst_value) {
-          worst_value = z_[ix(r)];
+        const int i = active_[ix(r)];
+        const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
+        if (!std::isfinite(mu)) return SetResult::kTrouble;
+        if (mu < worst_value) {
+          worst_value = mu;
           worst = r;
         }
       }
       if (worst >= 0) {
-        role_[ix(active_[ix(worst)])] = kRoleFree;
+        const int i = active_[ix(worst)];
+        role_[ix(i)] = kRoleFree;
+        y_(i) = Scalar(0);
         remove_row(worst);
         continue;
       }
       for (int r = n_active_ - 1; r >= 0; --r) {
         const int i = active_[ix(r)];
-        if (is_soft(i) && z_[ix(r)] > penalty_scaled_) {
+        if (is_soft(i) && Scalar(side_[ix(i)]) * y_(i) > penalty_scaled_) {
           role_[ix(i)] = kRoleSaturated;
           y_(i) = Scalar(side_[ix(i)]) * penalty_scaled_;
           remove_row(r);
-          saturation_changed = true;
+          saturated = true;
         }
       }
-      if (saturation_changed) continue;
-      for (int r = 0; r < n_active_; ++r) {
-        const int i = active_[ix(r)];
-        y_(i) = Scalar(side_[ix(i)]) * z_[ix(r)];
-      }
-      primal_from_dual();
-      refine();
-      return a_.allFinite();
+      if (!saturated) return SetResult::kRefined;
     }
-    return false;
+    return SetResult::kTrouble;  // the guard ran out: cannot happen (each pass drops or saturates a row)
   }
 
-  // Iterative refinement of the KKT system of the current set (E active, saturated rows fixed) from its true
-  // residuals: the stationarity residual grad f(u) + A'y is computed from the model (a forward simulation and
-  // an adjoint pass), not as u - (u_free - H^-1 A'y). That difference cancels: u_free lies far outside the box
-  // (the unconstrained optimum asks for thousands of kPa), so in float32 the iterate u carries an error of
-  // 1e-7 |u_free|, about 1e-3 of the box, which one Newton step on the residuals removes.
-  void refine() {
-    for (int pass = 0; pass < kRefinementPasses; ++pass) {
-      cost_gradient(u_, &residual_);
+  // Iterative refinement (Newton steps) of the KKT system of the current set (E active, saturated rows fixed)
+  // from its true residuals: the stationarity residual grad f(u) + A'y is computed from the model (a forward
+  // simulation and an adjoint pass), not as u - (u_free - H^-1 A'y). That difference cancels: u_free lies far
+  // outside the box (the unconstrained optimum asks for thousands of kPa), so in float32 an iterate carries an
+  // error of 1e-7 |u_free|, about 1e-3 of the box, which a step on the residuals removes. The step itself is
+  // accurate to about cond(H) eps (~1e-3) of its size, so its objective error is ~1e-6 of its decrement
+  // r' H^-1 r: with `adaptive` (the warm start's solve), a second pass follows only when that decrement exceeds
+  // kRefineAgain times the cost before the step (a settled sample's step is tiny); the final refinement after
+  // incremental dual steps always takes max_passes. Charges its own work; the caller has checked that
+  // max_passes fit.
+  void refine(int max_passes, bool adaptive) {
+    for (int pass = 0; pass < max_passes; ++pass) {
+      charge(work_refine_pass(n_active_));
+      const Scalar cost_before = simulate(u_, &residual_, nullptr);
       add_a_transpose(y_, &residual_);
       // v = H^-1 r; the equality multipliers' correction solves W~ d_mu = r_E - S A_E v.
       multiply_hinv(residual_, &step_);
@@ -661,25 +527,42 @@ class MpcSolverCore {
         dual_change_[ix(r)] = Scalar(side_[ix(i)]) * z_[ix(r)];
         y_(i) += dual_change_[ix(r)];
       }
+      const Scalar decrement = residual_.dot(step_);  // scaled cost units (before the multipliers' part)
       apply_dual_change(n_active_);
       multiply_a(u_, &a_);
+      if (adaptive && !(decrement > Scalar(kRefineAgain) * cost_before)) break;
     }
   }
 
-  // The gradient of the scaled cost at the scaled inputs u: simulate, adjoint, input-rate term.
-  void cost_gradient(const Vec& u, Vec* grad) {
+  // x[k+1] - reference in the weighted entries (theta, P_0, P_1); thetadot's reference is zero.
+  model::StateVector<Scalar> stage_error(int k, const model::StateVector<Scalar>& x) const {
+    model::StateVector<Scalar> e = x;
+    e(model::kTheta) -= reference_(0, k);
+    e(model::kP0) -= reference_(1, k);
+    e(model::kP1) -= reference_(2, k);
+    return e;
+  }
+
+  // The forward simulation from x0 under the scaled inputs u: the predicted angles (optional; at u = 0 the free
+  // response) and, if grad is given, the gradient of the scaled cost: the weighted stage errors, the adjoint
+  // recursion grad_j = 2 Bd' lambda_{j+1}, lambda_k = W_k e_k + Ad' lambda_{k+1}, and the input-rate term.
+  // Returns the scaled quadratic state cost (with grad only; without the penalty and the input-rate term).
+  Scalar simulate(const Vec& u, Vec* grad, Eigen::Matrix<Scalar, T, 1>* theta) {
     model::StateVector<Scalar> x = x0_;
+    Scalar cost = Scalar(0);
     for (int k = 0; k < T; ++k) {
       x = ad_ * x + bd_ * (pressure_scale_ * u.template segment<kNu>(kNu * k));
-      model::StateVector<Scalar> e = x;
-      e(model::kTheta) -= reference_(0, k);
-      e(model::kP0) -= reference_(1, k);
-      e(model::kP1) -= reference_(2, k);
-      error_free_.col(k) = stage_weight_.col(k).cwiseProduct(e);  // scratch: no longer the free response's
+      if (theta != nullptr) (*theta)(k) = x(model::kTheta);
+      if (grad != nullptr) {
+        const model::StateVector<Scalar> e = stage_error(k, x);
+        weighted_error_.col(k) = stage_weight_.col(k).cwiseProduct(e);
+        cost += e.dot(weighted_error_.col(k));
+      }
     }
+    if (grad == nullptr) return Scalar(0);
     model::StateVector<Scalar> lambda = model::StateVector<Scalar>::Zero();
     for (int k = T - 1; k >= 0; --k) {
-      lambda = error_free_.col(k) + ad_.transpose() * lambda;
+      lambda = weighted_error_.col(k) + ad_.transpose() * lambda;
       grad->template segment<kNu>(kNu * k) = (Scalar(2) * gradient_scale_) * (bd_.transpose() * lambda);
     }
     if (input_rate_weight_ > Scalar(0)) {
@@ -693,6 +576,7 @@ class MpcSolverCore {
         last = now;
       }
     }
+    return cost * (gradient_scale_ / pressure_scale_);  // cost / c
   }
 
   // a_i' v for constraint row i.
@@ -711,159 +595,224 @@ class MpcSolverCore {
     const auto rate = w.template segment<kN>(kN);
     *out += rate;
     out->template head<kN - kNu>() -= rate.template tail<kN - kNu>();
-    for (int j = 0; j < T; ++j) {
-      for (int c = 0; c < kNu; ++c) {
-        Scalar s = Scalar(0);
-        const Scalar* g = &angle_impulse_[ix(c)];  // g_{k-j}, k = j..T-1
-        for (int k = j; k < T; ++k, g += kNu) s += *g * w(2 * kN + k);
-        (*out)(kNu * j + c) += s;
-      }
+    // The angle rows by rows: most multipliers are zero (a settled sample has none).
+    for (int k = 0; k < T; ++k) {
+      if (w(2 * kN + k) != Scalar(0)) add_a_row(2 * kN + k, w(2 * kN + k), out);
     }
   }
 
-  // The next row to bring to its bound: the most violated free row (the dual step raises its multiplier), or a
-  // saturated soft row that is no longer violated (the step lowers its multiplier from the penalty). Returns
-  // -1 when there is none beyond the tolerance.
-  int pick_target(signed char* direction) {
-    Scalar worst = tolerance_;
-    int target = -1;
+  // A row to bring to its bound and the direction of its multiplier: +1 raise (a violated free row), -1 lower
+  // (a saturated soft row that is no longer violated). row < 0: none.
+  struct Target {
+    int row = -1;
+    signed char direction = 1;
+  };
+  // The step's direction for the target: the Schur complement of the target's row against the equality set
+  // (> the dependent pivot: the row can enter) and the change of the equality multipliers per unit of the
+  // target's, -L^-T z (in dmu_, before the sides and the direction).
+  struct Direction {
+    Scalar schur;
+    bool adds;
+  };
+  // How far the step goes and what stops it: the target reaching its bound (enters the set), an equality
+  // multiplier reaching zero or the penalty (blocking row leaves), or the target's own multiplier reaching the
+  // penalty or zero. bounded == false: nothing stops it (a dependent row with nothing to drop).
+  struct Step {
+    Scalar t;
+    int blocking = -1;           // index into active_, or -1
+    bool block_saturates = false;
+    bool target_limit = false;
+    bool bounded = true;
+  };
+
+  // Pick a violated row: the most violated free row, or the saturated soft row furthest inside its limit.
+  Target pick_target() {
+    Target target;
+    Scalar worst = Scalar(0);
     for (int i = 0; i < kRows; ++i) {
       const signed char role = role_[ix(i)];
       if (role == kRoleActive) continue;
       if (role == kRoleSaturated) {
         const Scalar inside = -signed_gap(i);
-        if (inside > worst) {
-          worst = inside;
-          target = i;
-          *direction = -1;
+        if (inside > tolerance_ && inside * stage_priority(i) > worst) {
+          worst = inside * stage_priority(i);
+          target.row = i;
+          target.direction = -1;
         }
         continue;
       }
       signed char side;
       const Scalar v = violation(i, &side);
-      if (v > worst) {
-        worst = v;
-        target = i;
-        *direction = 1;
+      if (v > tolerance_ && v * stage_priority(i) > worst) {
+        worst = v * stage_priority(i);
+        target.row = i;
+        target.direction = 1;
         side_[ix(i)] = side;
       }
     }
     // side_ of free rows is scratch: only the chosen target's side matters from here on.
     return target;
   }
+  static Scalar stage_priority(int i) {
+    const int stage = i < kN ? i / kNu : (i < 2 * kN ? (i - kN) / kNu : i - 2 * kN);
+    return Scalar(1) + Scalar(2) * Scalar(T - 1 - stage) / Scalar(T - 1);
+  }
+
+  Direction step_direction(const Target& target) {
+    const Scalar schur = forward_column(target.row, side_[ix(target.row)]);
+    for (int r = 0; r < n_active_; ++r) dmu_[ix(r)] = z_[ix(r)];
+    backward(&dmu_);
+    return Direction{schur, independent(target.row, schur)};
+  }
+
+  // The ratio test: the largest step along the direction that keeps every multiplier within its bounds.
+  Step ratio_test(const Target& target, const Direction& d) const {
+    const Scalar huge = std::numeric_limits<Scalar>::max();
+    const signed char sp = side_[ix(target.row)];
+    const Scalar dir = Scalar(target.direction);
+    const Scalar mu_p = Scalar(sp) * y_(target.row);
+    const Scalar gap = Scalar(sp) * (a_(target.row) - bound(target.row, sp));  // > 0 raising, < 0 lowering
+    // The distance to the bound; a target under way can have crossed it by rounding (then it enters at once).
+    const Scalar distance = std::fmax(dir * gap, Scalar(0));
+    Step s;
+    s.t = d.adds ? distance / d.schur : huge;
+    for (int r = 0; r < n_active_; ++r) {
+      const int i = active_[ix(r)];
+      const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
+      const Scalar dm = -dir * dmu_[ix(r)];
+      if (dm < Scalar(0) && -mu / dm < s.t) {
+        s.t = -mu / dm;
+        s.blocking = r;
+        s.block_saturates = false;
+      } else if (is_soft(i) && dm > Scalar(0) && (penalty_scaled_ - mu) / dm < s.t) {
+        s.t = (penalty_scaled_ - mu) / dm;
+        s.blocking = r;
+        s.block_saturates = true;
+      }
+    }
+    // The target's own multiplier limit: the penalty when raising a soft row, zero when lowering one.
+    const Scalar own = target.direction > 0 ? (is_soft(target.row) ? penalty_scaled_ - mu_p : huge) : mu_p;
+    if (own < s.t) {
+      s.t = own;
+      s.target_limit = true;
+      s.blocking = -1;
+    }
+    s.bounded = s.t < huge;
+    if (s.t < Scalar(0)) s.t = Scalar(0);
+    return s;
+  }
+
+  // y += t (direction) [dmu_E; 1] with the sides; u -= H^-1 A' dy; a = A u.
+  void take_step(const Target& target, const Step& s) {
+    const signed char sp = side_[ix(target.row)];
+    const Scalar dir = Scalar(target.direction);
+    for (int r = 0; r < n_active_; ++r) {
+      const int i = active_[ix(r)];
+      dual_change_[ix(r)] = Scalar(side_[ix(i)]) * (-dir) * s.t * dmu_[ix(r)];
+      y_(i) += dual_change_[ix(r)];
+    }
+    const Scalar dyp = Scalar(sp) * dir * s.t;
+    y_(target.row) += dyp;
+    dual_change_[ix(n_active_)] = dyp;
+    active_[ix(n_active_)] = target.row;  // one past the set: the list of changed rows, for the update only
+    apply_dual_change(n_active_ + 1);
+    multiply_a(u_, &a_);
+  }
+
+  // After the step: the target enters, saturates or leaves (done: no target under way), or a blocking row
+  // leaves the set (the same target continues).
+  Target update_active_set(const Target& target, const Direction& d, const Step& s) {
+    const signed char sp = side_[ix(target.row)];
+    if (s.target_limit) {
+      const bool saturates = target.direction > 0;
+      role_[ix(target.row)] = saturates ? kRoleSaturated : kRoleFree;
+      y_(target.row) = saturates ? Scalar(sp) * penalty_scaled_ : Scalar(0);
+      return Target{};
+    }
+    if (s.blocking >= 0) {
+      const int j = active_[ix(s.blocking)];
+      role_[ix(j)] = s.block_saturates ? kRoleSaturated : kRoleFree;
+      y_(j) = s.block_saturates ? Scalar(side_[ix(j)]) * penalty_scaled_ : Scalar(0);
+      remove_row(s.blocking);
+      return target;
+    }
+    append_row(target.row, d.schur);
+    return Target{};
+  }
+
+  // A dependent hard row with nothing to drop would mean infeasible hard constraints, which cannot happen: the
+  // factor has lost accuracy over many in-place updates (seen in float32 on cold starts far from the box).
+  // Re-factor the set from scratch and refine; false when that does not fit in the budget.
+  bool recover(Target* target) {
+    if (!afford(work_refactor(n_active_) + work_refine(n_active_) + kWorkPick + work_refine(n_active_))) {
+      return false;
+    }
+    charge(work_refactor(n_active_));
+    refactor();
+    refine(kRefinementPasses, false);
+    if (y_(target->row) == Scalar(0)) *target = Target{};  // not under way: look again with the refined primal
+    return true;
+  }
 
   // Goldfarb-Idnani dual active-set steps on the box-constrained dual (multipliers >= 0, and <= the penalty on
   // the soft rows). Every full step raises the dual objective, partial steps only shrink the equality set, so
   // the method cannot cycle; a saturated row that stops being violated is brought back by the same kind of
-  // step in the other direction. One step costs O(n^2 + n kN) with the factor updated in place.
-  SolveStatus iterate() {
-    const Scalar huge = std::numeric_limits<Scalar>::max();
+  // step in the other direction. Before each step its worst-case work, plus the final refinement and the
+  // finish, must fit in the budget; a step that does not fit ends the solve (budget_exhausted_).
+  // refined: u, a and y come from a refinement of the current set (not from incremental steps).
+  SolveStatus iterate(bool refined) {
     int steps = 0;
-    int target = -1;
-    signed char direction = 1;  // +1: raise the target's multiplier; -1: lower it (saturated soft row)
-    bool fresh = true;          // u, a and y come from a solve from scratch (not from incremental steps)
-    bool refactored = false;    // the factor was rebuilt for the current step
+    Target target;
+    bool recovering = false;  // the factor was rebuilt for the current step
     while (true) {
-      if (target < 0) {
-        target = pick_target(&direction);
-        if (target < 0) {
-          if (!fresh) {
-            // The incremental updates drift (visibly in float): refine the final set and look again.
-            refine();
-            if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
-            fresh = true;
-            continue;
+      if (target.row < 0) {
+        charge(kWorkPick);
+        target = pick_target();
+        if (target.row < 0) {
+          if (refined) {
+            compute_residuals();
+            return SolveStatus::kSolved;
           }
-          compute_residuals();
-          return SolveStatus::kSolved;
+          // The incremental updates drift (visibly in float): refine the final set and look again. One pass
+          // was reserved by the last step (by the minimum budget before the first).
+          refine(refine_passes_affordable(), false);
+          if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
+          refined = true;
+          continue;
         }
       }
       if (steps >= max_iterations_) break;
+      // The step, then a pick and one refinement pass of the set it leaves must fit; the rest of the final
+      // refinement only if there is room then (an exhausted solve does not refine: it finishes early).
+      if (!afford(work_step(n_active_) + kWorkPick + work_refine_pass(n_active_ + 1))) {
+        budget_exhausted_ = true;
+        break;
+      }
+      charge(work_step(n_active_));
       ++steps;
-      fresh = false;
+      refined = false;
       solution_.iterations = steps;
-      const signed char sp = side_[ix(target)];
-      const Scalar schur = forward_column(target, sp);
-      const bool adds = independent(target, schur);
-      // Direction of the equality multipliers per unit of the target's: -L^-T z, times the step's direction.
-      for (int r = 0; r < n_active_; ++r) dmu_[ix(r)] = z_[ix(r)];
-      backward(&dmu_);
-      const Scalar mu_p = Scalar(sp) * y_(target);
-      const Scalar gap = Scalar(sp) * (a_(target) - bound(target, sp));  // > 0 raising, < 0 lowering
-      // The distance to the bound; a target under way can have crossed it by rounding (then it enters at once).
-      const Scalar distance = std::fmax(Scalar(direction) * gap, Scalar(0));
-      Scalar t = adds ? distance / schur : huge;
-      int blocking = -1;
-      bool block_saturates = false;
-      for (int r = 0; r < n_active_; ++r) {
-        const int i = active_[ix(r)];
-        const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
-        const Scalar d = -Scalar(direction) * dmu_[ix(r)];
-        if (d < Scalar(0) && -mu / d < t) {
-          t = -mu / d;
-          blocking = r;
-          block_saturates = false;
-        } else if (is_soft(i) && d > Scalar(0) && (penalty_scaled_ - mu) / d < t) {
-          t = (penalty_scaled_ - mu) / d;
-          blocking = r;
-          block_saturates = true;
+      const Direction d = step_direction(target);
+      const Step s = ratio_test(target, d);
+      if (!s.bounded) {
+        if (recovering) return SolveStatus::kNumericalTrouble;
+        if (!recover(&target)) {
+          budget_exhausted_ = true;
+          break;
         }
-      }
-      // The target's own multiplier limit: the penalty when raising a soft row, zero when lowering one.
-      bool target_limit = false;
-      const Scalar own = direction > 0 ? (is_soft(target) ? penalty_scaled_ - mu_p : huge) : mu_p;
-      if (own < t) {
-        t = own;
-        target_limit = true;
-        blocking = -1;
-      }
-      if (!(t < huge)) {
-        // A dependent hard row with nothing to drop would mean infeasible hard constraints, which cannot
-        // happen: the factor has lost accuracy over many in-place updates (seen in float32 on cold starts far
-        // from the box). Re-factor the set from scratch once and retry the step.
-        if (refactored) return SolveStatus::kNumericalTrouble;
-        refactored = true;
-        refactor();
-        primal_from_dual();
-        refine();
-        if (y_(target) == Scalar(0)) target = -1;  // not under way: look again with the refined primal
+        recovering = true;
         continue;
       }
-      refactored = false;
-      if (t < Scalar(0)) t = Scalar(0);
-      // y += t (direction) [dmu_E; 1] with the sides; u -= H^-1 A' dy.
-      for (int r = 0; r < n_active_; ++r) {
-        const int i = active_[ix(r)];
-        dual_change_[ix(r)] = Scalar(side_[ix(i)]) * (-Scalar(direction)) * t * dmu_[ix(r)];
-        y_(i) += dual_change_[ix(r)];
-      }
-      const Scalar dyp = Scalar(sp) * Scalar(direction) * t;
-      y_(target) += dyp;
-      dual_change_[ix(n_active_)] = dyp;
-      active_[ix(n_active_)] = target;  // one past the set: the list of changed rows, for the update only
-      apply_dual_change(n_active_ + 1);
-      multiply_a(u_, &a_);
+      recovering = false;
+      take_step(target, s);
       if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
-      if (target_limit) {
-        if (direction > 0) {
-          role_[ix(target)] = kRoleSaturated;
-          y_(target) = Scalar(sp) * penalty_scaled_;
-        } else {
-          role_[ix(target)] = kRoleFree;
-          y_(target) = Scalar(0);
-        }
-        target = -1;
-      } else if (blocking >= 0) {
-        const int j = active_[ix(blocking)];
-        role_[ix(j)] = block_saturates ? kRoleSaturated : kRoleFree;
-        y_(j) = block_saturates ? Scalar(side_[ix(j)]) * penalty_scaled_ : Scalar(0);
-        remove_row(blocking);
-      } else {
-        append_row(target, schur);
-        target = -1;
-      }
+      target = update_active_set(target, d, s);
       // Long solves (cold starts far from the box) drift; a refinement every few steps keeps the primal honest.
-      if (target < 0 && steps % kRefineEverySteps == 0) refine();
+      if (target.row < 0 && steps % kRefineEverySteps == 0 &&
+          afford(work_refine(n_active_) + kWorkPick + work_refine_pass(n_active_))) {
+        refine(kRefinementPasses, false);
+        refined = true;
+      }
     }
     compute_residuals();
     return SolveStatus::kIterationCap;
@@ -886,72 +835,150 @@ class MpcSolverCore {
     solution_.dual_residual = dual;
   }
 
-  // Sequential clamping onto {box} x {rate from u_prev}; never empty because u_prev is within dP of the box.
-  void project_inputs(const model::InputVector<Scalar>& u_prev) {
-    model::InputVector<Scalar> last = u_prev;
+  using Plan = Eigen::Matrix<Scalar, kNu, T>;
+  using Trajectory = Eigen::Matrix<Scalar, kNx, T + 1>;
+
+  // Projects a plan (kPa) onto {box} x {rate from u_prev} by sequential clamping (never empty because u_prev is
+  // within dP of the box; non-finite entries hold the stage before) and returns its cost (internal units,
+  // penalty included) with the predicted trajectory.
+  Scalar project_and_cost(Plan* plan, Trajectory* states) const {
+    model::InputVector<Scalar> last = u_prev_;
     for (int k = 0; k < T; ++k) {
       for (int i = 0; i < kNu; ++i) {
         const Scalar lo = std::fmax(p_min_, last(i) - dp_max_);
         const Scalar hi = std::fmin(p_max_, last(i) + dp_max_);
-        Scalar v = solution_.inputs(i, k);
+        Scalar v = (*plan)(i, k);
         v = std::isfinite(v) ? v : last(i);
         v = v < lo ? lo : (v > hi ? hi : v);
-        solution_.inputs(i, k) = v;
+        (*plan)(i, k) = v;
         last(i) = v;
       }
     }
+    states->col(0) = x0_;
+    Scalar cost = Scalar(0);
+    last = u_prev_;
+    for (int k = 0; k < T; ++k) {
+      const model::StateVector<Scalar> x = ad_ * states->col(k) + bd_ * plan->col(k);
+      states->col(k + 1) = x;
+      const model::StateVector<Scalar> e = stage_error(k, x);
+      cost += stage_weight_.col(k).dot(e.cwiseProduct(e));
+      const Scalar theta = x(model::kTheta);
+      if (theta > theta_max_) cost += penalty_ * (theta - theta_max_);
+      if (theta < theta_min_) cost += penalty_ * (theta_min_ - theta);
+      cost += input_rate_weight_ * (plan->col(k) - last).squaredNorm();
+      last = plan->col(k);
+    }
+    return cost;
   }
 
-  // Predicted trajectory and the cost of the (projected) inputs.
-  void finish(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& u_prev,
-              const Vec& inputs_kPa, SolveStatus status) {
-    for (int k = 0; k < T; ++k) solution_.inputs.col(k) = inputs_kPa.template segment<kNu>(kNu * k);
-    project_inputs(u_prev);
+  // The solution from a plan (kPa): projected, its trajectory and cost.
+  void finish(const Plan& plan, SolveStatus status) {
+    solution_.inputs = plan;
+    solution_.objective = project_and_cost(&solution_.inputs, &solution_.states);
     solution_.first_input = solution_.inputs.col(0);
-    solution_.states.col(0) = x0;
-    Scalar cost = Scalar(0);
-    model::InputVector<Scalar> last = u_prev;
-    for (int k = 0; k < T; ++k) {
-      const model::StateVector<Scalar> x = ad_ * solution_.states.col(k) + bd_ * solution_.inputs.col(k);
-      solution_.states.col(k + 1) = x;
-      cost += stage_cost(k, solution_.states.col(k + 1), solution_.inputs.col(k), last);
-      last = solution_.inputs.col(k);
-    }
-    solution_.objective = cost;
     solution_.status = status;
   }
 
-  // Cost of stage k + 1 (state x[k+1] reached by input u[k]) against the stored reference.
-  Scalar stage_cost(int k, const model::StateVector<Scalar>& x, const model::InputVector<Scalar>& u,
-                    const model::InputVector<Scalar>& u_last) const {
-    model::StateVector<Scalar> e = x;
-    e(model::kTheta) -= reference_(0, k);
-    e(model::kP0) -= reference_(1, k);
-    e(model::kP1) -= reference_(2, k);
-    Scalar cost = stage_weight_.col(k).dot(e.cwiseProduct(e));
-    const Scalar theta = x(model::kTheta);
-    if (theta > theta_max_) cost += penalty_ * (theta - theta_max_);
-    if (theta < theta_min_) cost += penalty_ * (theta_min_ - theta);
-    cost += input_rate_weight_ * (u - u_last).squaredNorm();
-    return cost;
+  // The current iterate as a plan (kPa).
+  Plan iterate_plan() const {
+    Plan p;
+    for (int k = 0; k < T; ++k) p.col(k) = pressure_scale_ * u_.template segment<kNu>(kNu * k);
+    return p;
+  }
+
+  // The previous solution one stage later, the last stage repeated (read before finish() overwrites it).
+  Plan shifted_previous_plan() const {
+    Plan p;
+    p.template leftCols<T - 1>() = solution_.inputs.template rightCols<T - 1>();
+    p.col(T - 1) = solution_.inputs.col(T - 1);
+    return p;
+  }
+
+  // A solve ended early (budget or cap): the better of the iterate and the previous plan shifted, both projected
+  // (iterate_usable false: the iterate is not a plan, e.g. a half-solved warm start; then the previous plan,
+  // or the previous input held if there is none).
+  void finish_early(bool iterate_usable) {
+    Plan candidate;
+    if (iterate_usable) {
+      candidate = iterate_plan();
+    } else if (!previous_plan_valid_) {
+      for (int k = 0; k < T; ++k) candidate.col(k) = u_prev_;
+    } else {
+      candidate = shifted_previous_plan();
+    }
+    Trajectory states;
+    Scalar cost = project_and_cost(&candidate, &states);
+    bool previous = !iterate_usable && previous_plan_valid_;
+    if (iterate_usable && previous_plan_valid_) {
+      Plan other = shifted_previous_plan();
+      Trajectory other_states;
+      const Scalar other_cost = project_and_cost(&other, &other_states);
+      if (other_cost < cost) {
+        candidate = other;
+        states = other_states;
+        cost = other_cost;
+        previous = true;
+      }
+    }
+    solution_.inputs = candidate;
+    solution_.states = states;
+    solution_.objective = cost;
+    solution_.first_input = candidate.col(0);
+    solution_.status = SolveStatus::kIterationCap;
+    solution_.used_previous_plan = previous;
   }
 
   const Solution& hold(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& u_prev,
                        SolveStatus status) {
-    Vec held;
-    for (int k = 0; k < T; ++k) held.template segment<kNu>(kNu * k) = u_prev;
+    Plan held;
+    for (int k = 0; k < T; ++k) held.col(k) = u_prev;
     solution_.objective = Scalar(0);
     if (x0.allFinite() && configured_) {
-      finish(x0, u_prev, held, status);
+      x0_ = x0;
+      u_prev_ = u_prev;
+      finish(held, status);
     } else {
-      for (int k = 0; k < T; ++k) solution_.inputs.col(k) = u_prev;
-      if (configured_) project_inputs(u_prev);
+      solution_.inputs = held;
+      if (configured_) {
+        u_prev_ = u_prev;
+        Trajectory scratch;
+        x0_.setZero();
+        (void)project_and_cost(&solution_.inputs, &scratch);
+      }
       solution_.first_input = solution_.inputs.col(0);
       solution_.states.setZero();
       solution_.status = status;
     }
+    solution_.work = work_;
     return solution_;
   }
+
+  // --- The work meter. Units: upper estimates of the Cortex-M4F instructions (-O2) of each piece of work, as
+  // functions of n, the size of the equality set, and of the fixed sizes (kN = 40, T = 20). Fitted to the
+  // measured instructions of about 1200 solves (fw_mpc_icount under QEMU -icount, per-phase counts), with
+  // margins: a step costs ~5.4 k + 1.07 k n (the O(n) part is the primal update, a column of H^-1 per changed
+  // multiplier; the O(n^2) triangular solves and Givens rotations are small at n <= 40), a refinement pass
+  // ~15 k + 1.4 k n (two products with H^-1, the simulation and the adjoint). fw_mpc_icount prints the largest
+  // ratio of measured instructions to charged units over all its solves; it must stay below 1, then the budget
+  // bounds the instructions.
+  static constexpr int kWorkPrepare = 5000;    // free response, bounds, the warm start's shift and A u
+  static constexpr int kWorkPick = 2500;       // one pass over the kRows rows
+  static constexpr int kWorkColdStart = 16000;  // q by simulation and adjoint, H^-1 q, A u
+  static constexpr int kWorkPlan = 7000;       // projection + simulation + cost of one plan
+  static constexpr int kWorkTail = 2 * kWorkPlan + 4000;  // residuals; finish_early: two plans costed
+  static constexpr int work_step(int n) { return 6000 + 1100 * n + 4 * n * n; }
+  static constexpr int work_refine_pass(int n) { return 20000 + 1400 * n + 2 * n * n; }
+  static constexpr int work_refine(int n) { return kRefinementPasses * work_refine_pass(n); }  // the most
+  static constexpr int work_refactor(int n) { return 3000 + n * n * n + 40 * n * n; }
+  static_assert(kWorkPrepare + kWorkColdStart + work_refactor(0) + work_refine(0) + kWorkPick + kWorkTail <=
+                    kMinimumWorkBudget,
+                "the smallest accepted budget must cover a solve of the empty set");
+
+  int refine_passes_affordable() const { return afford(work_refine(n_active_)) ? kRefinementPasses : 1; }
+  // The budget always keeps a pick of the next target and kWorkTail for the end of the solve.
+  bool afford(int units) const { return budget_ <= 0 || work_ + units + kWorkPick + kWorkTail <= budget_; }
+  void charge(int units) { work_ += units; }
+
 
   // Configuration (fixed after configure()). About 7.5 KB for float, T = 20.
   std::array<Scalar, kPacked> hinv_{};             // H^-1, packed lower triangle by rows
@@ -966,6 +993,7 @@ class MpcSolverCore {
          dependent_pivot_ = Scalar(1e-6f);
   Scalar p_min_ = Scalar(0), p_max_ = Scalar(0), dp_max_ = Scalar(0), theta_min_ = Scalar(0), theta_max_ = Scalar(0);
   int max_iterations_ = 1;
+  int budget_ = 0;  // work units per solve, <= 0: none
   bool warm_start_enabled_ = true;
   bool configured_ = false;
   bool has_warm_start_ = false;
@@ -973,15 +1001,18 @@ class MpcSolverCore {
   // Per-solve data and iterates.
   Eigen::Matrix<Scalar, 3, T> reference_;   // theta_goal, P_T0, P_T1 per stage
   Eigen::Matrix<Scalar, T, 1> theta_free_;
-  Eigen::Matrix<Scalar, kNx, T> error_free_;
+  Eigen::Matrix<Scalar, kNx, T> weighted_error_;  // W_k e_k of the last simulation (simulate's scratch)
   model::StateVector<Scalar> x0_;
   model::InputVector<Scalar> u_prev_;
-  Vec gradient_, u_free_, u_, residual_, step_;
+  Vec u_, residual_, step_;
   RowVec lower_, upper_, a_, y_;
   std::array<signed char, kRows> role_{};
   std::array<signed char, kRows> side_{};   // +1: upper bound, -1: lower bound (of active/saturated rows)
   std::array<int, kN + 1> active_{};        // the equality rows E, in the order of the factor's rows (+1 scratch)
   int n_active_ = 0;
+  int work_ = 0;                        // work units charged by this solve
+  bool budget_exhausted_ = false;
+  bool previous_plan_valid_ = false;    // solution_.inputs holds the previous solve's plan, same problem
   std::array<Scalar, kPacked> factor_{};    // L, L L' = W~_EE, packed lower triangle by rows
   std::array<Scalar, kN> z_{};
   std::array<Scalar, kN> dmu_{};
@@ -999,35 +1030,11 @@ class MpcSolver {
  public:
   using Solution = MpcSolution<Scalar, T>;
 
+  // Defined in mpc_solver_impl.hpp.
   ConfigStatus configure(const model::DiscreteModel<double>& m, const MpcWeights& w, const MpcLimits& l,
-                         const MpcSettings& s) {
-    return core_.configure(m, w, l, s);
-  }
-
+                         const MpcSettings& s);
   const Solution& solve(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& previous_input,
-                        const Reference<Scalar, T>& reference) {
-    if constexpr (std::is_same_v<Scalar, Work>) {
-      return core_.solve(x0, previous_input, reference);
-    } else {
-      Reference<Work, T> r;
-      for (size_t k = 0; k < r.size(); ++k) {
-        r[k] = StageReference<Work>{static_cast<Work>(reference[k].theta_goal_rad),
-                                    static_cast<Work>(reference[k].pressure_target0_kPa),
-                                    static_cast<Work>(reference[k].pressure_target1_kPa)};
-      }
-      const auto& c = core_.solve(x0.template cast<Work>(), previous_input.template cast<Work>(), r);
-      solution_.first_input = c.first_input.template cast<Scalar>();
-      solution_.inputs = c.inputs.template cast<Scalar>();
-      solution_.states = c.states.template cast<Scalar>();
-      solution_.status = c.status;
-      solution_.iterations = c.iterations;
-      solution_.primal_residual = static_cast<Scalar>(c.primal_residual);
-      solution_.dual_residual = static_cast<Scalar>(c.dual_residual);
-      solution_.objective = static_cast<Scalar>(c.objective);
-      solution_.previous_input_outside_box = c.previous_input_outside_box;
-      return solution_;
-    }
-  }
+                        const Reference<Scalar, T>& reference);
 
   void reset_warm_start() { core_.reset_warm_start(); }
   void set_max_iterations(int n) { core_.set_max_iterations(n); }
@@ -1040,5 +1047,10 @@ class MpcSolver {
   struct NoCopy {};
   std::conditional_t<std::is_same_v<Scalar, Work>, NoCopy, Solution> solution_;
 };
+
+// The solver of JointController and the firmware is instantiated once, in core/src/control/mpc/
+// mpc_solver_float20.cpp (built at -O2 on the firmware); no other translation unit instantiates it.
+extern template class MpcSolverCore<float, 20>;
+extern template class MpcSolver<float, 20, float>;
 
 }  // namespace softjoint::control::mpc

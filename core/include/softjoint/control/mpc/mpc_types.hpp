@@ -45,10 +45,23 @@ struct MpcLimits {
   double pressure_step_max_kPa = 8.0; // hard: |P_D[k] - P_D[k-1]| per MPC step
 };
 
+// The default work budget of one solve, in the solver's work units (each an upper estimate of one Cortex-M4F
+// instruction at -O2, calibrated by benchmarks/firmware/mpc_icount.cpp): 280 k instructions are half of the
+// 3.3 ms MPC period at 168 MHz; the other half belongs to the inner loop and the bus.
+inline constexpr int kDefaultWorkBudget = 280000;
+// The smallest budget accepted: a solve always prepares, refines the empty or warm set once and finishes.
+inline constexpr int kMinimumWorkBudget = 100000;
+
 struct MpcSettings {
-  // Cap on the active-set iterations; bounds the solve time. Each iteration is one dual step: a triangular solve
-  // with the factor of the current active set and an O(n^2) update of that factor (n <= 2T active rows).
+  // Cap on the active-set iterations. Each iteration is one dual step: a triangular solve with the factor of the
+  // current active set and an O(n^2) update of that factor (n <= 2T active rows). The work budget below is what
+  // bounds the time; the cap only bounds the count.
   int max_iterations = 25;
+  // Work budget of one solve (units: see kDefaultWorkBudget). Before every piece of work the solver charges its
+  // worst-case cost (a function of the active set's size) and stops when the rest would not fit: the solve then
+  // returns the better (lower cost) of the current iterate and the previous plan shifted by one stage, both
+  // projected onto the hard constraints, and says so (MpcSolution::budget_exhausted). <= 0: no budget.
+  int work_budget = kDefaultWorkBudget;
   // A solve counts as converged when the active set repeats and the largest hard-constraint violation of the
   // iterate is below this (scaled units: pressures in (P_max - P_min)/2). <= 0 picks 1e-4 for float and 1e-9
   // for double.
@@ -79,7 +92,7 @@ ConfigStatus validate(const model::DiscreteModel<double>& model, const MpcWeight
 
 enum class SolveStatus {
   kSolved,             // residuals below tolerance
-  kIterationCap,       // cap reached; the returned inputs still satisfy every hard constraint
+  kIterationCap,       // cap or work budget reached; the returned inputs still satisfy every hard constraint
   kNumericalTrouble,   // NaN/Inf in the inputs or the iterates; the inputs hold P_D[-1] (projected), warm start reset
   kNotConfigured,      // configure() has not succeeded; the inputs hold P_D[-1] (projected)
 };
@@ -116,6 +129,11 @@ struct MpcSolution {
   Scalar dual_residual = 0;     // scaled units, infinity norm
   Scalar objective = 0;         // the cost above (internal units) of `inputs`, penalty included
   bool previous_input_outside_box = false;  // P_D[-1] was more than dP_max outside [P_min, P_max] (see solver)
+  // The work budget ran out (status kIterationCap): `inputs` are the better of the iterate and the previous plan
+  // shifted, both feasible for the hard constraints.
+  bool budget_exhausted = false;
+  bool used_previous_plan = false;  // budget_exhausted and the previous plan, shifted, was the better one
+  int work = 0;                     // work units charged by this solve (<= the budget when there is one)
 };
 
 }  // namespace softjoint::control::mpc

@@ -18,6 +18,11 @@
 //   - an MPC step fell due while the previous one was still being solved (the new one is skipped; the loops
 //     keep tracking the last P_D),
 //   - the inner tick started more than 1.5 inner periods after the previous one (a tick was lost).
+// The MPC's own bound: every solve stops within its work budget (MpcSettings::work_budget, 280 k M4F
+// instructions, half the MPC period at 168 MHz) and then hands over the best feasible plan; such solves are
+// counted (mpc_budget_exhausted, also the heartbeat's mpc_budget_exhausted flag). Solves that took longer than
+// the budget or than the MPC period at kTargetCoreHz (counting one instruction per cycle) are counted too: both
+// must stay 0.
 //
 // Parameter frames (param_request) are held back while an MPC solve is in flight, because a parameter set
 // reconfigures the controller (JointController::configure must not run under a solve).
@@ -31,6 +36,9 @@
 
 namespace softjoint::fw::app {
 
+// The real board's core clock (stm32f405 at 168 MHz): the measure of an MPC overrun on silicon.
+inline constexpr uint32_t kTargetCoreHz = 168000000u;
+
 struct AppStats {
   uint32_t ticks = 0;
   uint32_t lockstep_ticks = 0;       // ticks timed by a lockstep_tick frame
@@ -38,6 +46,9 @@ struct AppStats {
   uint32_t mpc_applied = 0;          // results applied by the controller
   uint32_t mpc_overruns = 0;         // steps skipped because the previous solve was still running
   uint32_t tick_overruns = 0;        // inner ticks that came more than 1.5 periods late
+  uint32_t mpc_budget_exhausted = 0;  // solves that ran out of their work budget (their plan: the best feasible)
+  uint32_t mpc_over_budget = 0;      // solves whose measured work exceeded the configured work budget
+  uint32_t mpc_overruns_target = 0;  // solves longer than the MPC period at kTargetCoreHz (1 instruction/cycle)
   uint32_t tx_dropped = 0;           // frames the port refused
   uint32_t param_frames_deferred = 0;
   uint32_t param_stores = 0;
@@ -79,6 +90,7 @@ class JointApp {
   MpcMailbox mailbox_;
   AppStats stats_;
   uint64_t inner_period_us_ = 1000;
+  uint32_t mpc_period_work_ = 0;      // the MPC period at kTargetCoreHz, in work units (instructions)
   uint64_t last_tick_us_ = 0;
   bool has_ticked_ = false;
   protocol::CanFrame held_param_frame_;  // a parameter frame waiting for the MPC to go idle

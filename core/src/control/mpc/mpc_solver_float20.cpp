@@ -1,0 +1,12 @@
+// The one instantiation of the MPC solver that JointController and the firmware run: float32 throughout,
+// T = 20. Its own translation unit so that the firmware compiles it for speed (-O2, core/CMakeLists.txt)
+// while the rest of the image is built for size; mpc_solver.hpp declares it extern, so no other file can
+// instantiate (and silently build at -Os) a copy.
+#include "softjoint/control/mpc/mpc_solver_impl.hpp"
+
+namespace softjoint::control::mpc {
+
+template class MpcSolverCore<float, 20>;
+template class MpcSolver<float, 20, float>;
+
+}  // namespace softjoint::control::mpc
