@@ -8,8 +8,9 @@
 //   box, the first differences D (the rate limit, which couples consecutive inputs) and the input-to-angle map
 //   G (lower block-Toeplitz: T numbers per input describe it). configure() stores H^-1 (packed), M = G H^-1 and
 //   N = G H^-1 G' (packed); any entry of the dual matrix W = A H^-1 A' is then one or a few table reads, so the
-//   100 x 100 W is never formed. A solve is: the gradient by an O(T) adjoint recursion, u_free = -H^-1 q,
-//   then dual steps, each a triangular solve with the Cholesky factor of W restricted to the active rows, which
+//   100 x 100 W is never formed. A solve is: the free response; warm, the shifted active set solved by Newton
+//   steps on its KKT system from the shifted iterate (gradient by simulation and an O(T) adjoint recursion);
+//   cold, u_free = -H^-1 q; then dual steps, each a triangular solve with the Cholesky factor of W restricted to the active rows, which
 //   grows by one row per added constraint and shrinks by Givens rotations when one leaves (O(n^2) per step, no
 //   refactorization). An ADMM on the same splitting was tried first and abandoned: the Hessian's eigenvalues
 //   span 3e4 (the inputs of the last stages barely matter within 67 ms), and ADMM needed hundreds of iterations
@@ -21,6 +22,11 @@
 // - Scaled: pressures in units of (P_max - P_min)/2 and the cost divided by the largest Hessian diagonal. In
 //   kPa the Hessian spans Q ~ 5e3 / rad^2 against S ~ 0.05 / kPa^2 (five decades); scaled, its diagonal is
 //   within two decades.
+// - Bounded work: every piece of work (a dual step, a refinement pass, the warm start's factorization) charges
+//   its worst case in M4F-instruction units before it runs, as a function of the active set's size; the solve
+//   stops when the next piece plus the finish would exceed MpcSettings::work_budget, and returns the better of
+//   its iterate and the previous plan shifted by one stage (both projected). fw_mpc_icount checks that the
+//   measured instructions stay below the units charged.
 // - Hard guarantee at any iteration count: the final inputs are projected onto {box} x {rate} by sequential
 //   clamping of each stage into [max(P_min, u[k-1] - dP), min(P_max, u[k-1] + dP)], which is never empty once
 //   u[-1] lies within dP of the box. A P_D[-1] further outside is first clamped to [P_min - dP, P_max + dP]:
