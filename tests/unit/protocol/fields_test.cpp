@@ -44,11 +44,13 @@ TEST(ProtocolFields, SetAndGetReachTheStructMembers) {
   EXPECT_EQ(value, 4294967295.0);
   ASSERT_TRUE(sp::get_field(message, 0, &value));
   EXPECT_EQ(value, 3.0);
-  EXPECT_FALSE(sp::get_field(message, 5, &value));
+  ASSERT_TRUE(sp::set_field(&message, 4, 1.0));  // mpc_budget_exhausted
+  EXPECT_TRUE(message.heartbeat.mpc_budget_exhausted);
+  EXPECT_FALSE(sp::get_field(message, 6, &value));
   EXPECT_FALSE(sp::get_field(message, 0, nullptr));
 
-  EXPECT_FALSE(sp::set_field(&message, 4, 2.5));   // counter is an integer
-  EXPECT_FALSE(sp::set_field(&message, 4, 256.0));  // and 8 bits
+  EXPECT_FALSE(sp::set_field(&message, 5, 2.5));   // counter is an integer
+  EXPECT_FALSE(sp::set_field(&message, 5, 256.0));  // and 8 bits
   EXPECT_FALSE(sp::set_field(&message, 3, 2.0));   // bool
   EXPECT_FALSE(sp::set_field(&message, 0, NAN));
   EXPECT_FALSE(sp::set_field(&message, 9, 0.0));
