@@ -26,7 +26,8 @@ TEST(DefaultControllerConfig, EqualsTheHostLoadersConfigurationKeyByKey) {
     ++compared;
   }
   EXPECT_GT(compared, 40);
-  EXPECT_NE(host.filter_model, joint::ControllerConfig{}.filter_model);  // the file does change the defaults
+  // The file does change the defaults (the tuned input-rate weight; the default is none).
+  EXPECT_NE(host.mpc_weights.input_rate_per_kPa2, joint::ControllerConfig{}.mpc_weights.input_rate_per_kPa2);
   EXPECT_GT(kDefaultConfigBuild, 0u);
   EXPECT_LE(kDefaultConfigBuild, 0xFFFFFFu);
 }
