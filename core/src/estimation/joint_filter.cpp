@@ -51,6 +51,43 @@ Scalar model_accel(const JointFilterParams<Scalar>& p, const G7<Scalar>& g, Scal
 // a0, a1 changes it only at order dt^2 relative. The disturbances d and a_u, constant over the step, enter like
 // the drive: their columns of F are a_d G and G; a_u decays by 1 - dt / tau_u. Their random walks add q dt to
 // their own variances; the leakage of a walk into theta and thetadot within one step is of order dt^2 smaller.
+// P = F P F' + Q for this filter's F, which is the identity but for the theta and thetadot rows (their columns
+// theta, thetadot, d, a_u) and a_u's decay: about a sixth of the dense 7 x 7 product's multiplications, which
+// is what keeps the 1 kHz tick within its budget on the Cortex-M4F.
+template <typename Scalar>
+void propagate_joint(Scalar (&P)[kJointStates][kJointStates], const Scalar (&F)[kJointStates][kJointStates],
+                     const Scalar (&Q)[kJointStates][kJointStates]) {
+  constexpr int kDense[4] = {kJointTheta, kJointThetaDot, kJointDisturbance, kJointUnmodelledAccel};
+  const Scalar decay = F[kJointUnmodelledAccel][kJointUnmodelledAccel];
+  auto row_times = [&](int i, const Scalar (&M)[kJointStates][kJointStates], int j) {
+    Scalar acc = Scalar(0);
+    for (int k : kDense) acc += F[i][k] * M[k][j];
+    return acc;
+  };
+  Scalar FP[kJointStates][kJointStates];
+  for (int j = 0; j < kJointStates; ++j) {
+    for (int i = 0; i < kJointStates; ++i) FP[i][j] = P[i][j];
+    FP[kJointUnmodelledAccel][j] = decay * P[kJointUnmodelledAccel][j];
+    FP[kJointTheta][j] = row_times(kJointTheta, P, j);
+    FP[kJointThetaDot][j] = row_times(kJointThetaDot, P, j);
+  }
+  // (F P) F' = (F (F P)')' and F P F' is symmetric: the same row operation on (F P)' gives the result.
+  Scalar FPt[kJointStates][kJointStates];
+  for (int i = 0; i < kJointStates; ++i) {
+    for (int j = 0; j < kJointStates; ++j) FPt[i][j] = FP[j][i];
+  }
+  for (int j = 0; j < kJointStates; ++j) {
+    for (int i = 0; i < kJointStates; ++i) P[i][j] = FPt[i][j];
+    P[kJointUnmodelledAccel][j] = decay * FPt[kJointUnmodelledAccel][j];
+    P[kJointTheta][j] = row_times(kJointTheta, FPt, j);
+    P[kJointThetaDot][j] = row_times(kJointThetaDot, FPt, j);
+  }
+  for (int i = 0; i < kJointStates; ++i) {
+    for (int j = 0; j < kJointStates; ++j) P[i][j] += Q[i][j];
+  }
+  detail::symmetrize(P);
+}
+
 template <typename Scalar>
 void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
   const Scalar a0 = p.accel_from_theta_per_s2;
@@ -93,7 +130,7 @@ void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar 
   Q[kJointDisturbance][kJointDisturbance] = qd * dt;
   Q[kJointUnmodelledAccel][kJointUnmodelledAccel] = qu * dt;
   Q[kJointAccelBiasX][kJointAccelBiasX] = Q[kJointAccelBiasY][kJointAccelBiasY] = qf * dt;
-  detail::propagate(g.P, F, Q);
+  propagate_joint(g.P, F, Q);
 }
 
 template <typename Scalar>
