@@ -531,12 +531,14 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
     status_.disturbance_rad = filter_.x(estimation::kJointDisturbance);
   }
 
-  // Supervise. Missing inputs latch only once armed; disarmed, they keep arm() refused.
+  // Supervise. Missing inputs latch only once armed (disarmed, they keep arm() refused) and go on latching in the
+  // fault state: when a node dies its streams go stale a tick or two apart, and the first one's fault must not
+  // hide the others from the operator.
   const uint16_t active = still_active_faults();
   // kFaultClock is latched by refuse_tick() alone; here it only reports a recent refusal (arm and reset wait).
   const uint16_t supervised = static_cast<uint16_t>(active & ~kFaultClock);
-  const uint16_t to_latch =
-      state_machine_.armed() ? supervised : static_cast<uint16_t>(supervised & ~kStaleFaults);
+  const bool latch_stale = state_machine_.armed() || state_machine_.state() == JointState::kFault;
+  const uint16_t to_latch = latch_stale ? supervised : static_cast<uint16_t>(supervised & ~kStaleFaults);
   if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(to_latch);
 
   const float dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;

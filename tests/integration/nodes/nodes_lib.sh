@@ -142,11 +142,11 @@ wait_state() {
 # state_of "STATE ERRORBITS" / bits_of ...: the two fields.
 state_of() { echo "${1%% *}"; }
 bits_of() { [ -n "$1" ] && echo "${1#* }" || echo 0; }
-# expect_fault HB BIT WHAT: the heartbeat shows the fault state with BIT latched.
+# expect_fault HB MASK WHAT: the heartbeat shows the fault state with one of MASK's error bits latched.
 expect_fault() {
-  local hb="$1" bit="$2" what="$3"
-  if [ "$(state_of "$hb")" != 4 ] || [ $(( $(bits_of "$hb") & bit )) -eq 0 ]; then
-    fail "$what: no fault with bit $bit latched (heartbeat '$hb')"
+  local hb="$1" mask="$2" what="$3"
+  if [ "$(state_of "$hb")" != 4 ] || [ $(( $(bits_of "$hb") & mask )) -eq 0 ]; then
+    fail "$what: no fault with any of the error bits 0x$(printf %x "$mask") latched (heartbeat '$hb')"
     return 1
   fi
   echo "$what: fault, error bits 0x$(printf %x "$(bits_of "$hb")")" >&2

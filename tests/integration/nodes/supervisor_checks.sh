@@ -6,7 +6,7 @@
 #      the over-pressure bit, valves vent, clear_faults refused while the reading stays high.
 #   2. kill the plant node while the joint runs closed loop. In lockstep the plant's ticks are the controller's
 #      clock, so the controller runs with a tick watchdog (--tick-timeout): without ticks it goes on on its own
-#      clock, as a board's timer would. Stale pressure samples, fault with the pressure-stale bit, valves vent,
+#      clock, as a board's timer would. Stale pressure and IMU samples, fault with both stale bits, valves vent,
 #      clear_faults refused while no samples come; a new plant node (real time), and clear_faults brings the
 #      joint back to idle. At exit the controller prints its real-time loop's wake-up latency histogram.
 # Each part captures the system bus with candump -l; nothing may be lost from it (candump_check.py account).
@@ -47,11 +47,13 @@ operator_alive
 cansend vcan0 023#0100000000000000; cansend vcan0 024#0100000000000000   # arm, hold pressures
 hb="$(wait_state 3 10)"; [ "$hb" = "3 0" ] || fail "no closed loop before the kill (heartbeat '$hb')"
 kill -KILL "$plant"; wait "$plant" 2>/dev/null; plant=""
-hb="$(wait_state 4 15)"; expect_fault "$hb" 2 "plant killed"; expect_vent "plant killed"
+# The first fault heartbeat may carry either stale bit (the streams stop a tick or two apart); both are latched
+# by the time of the heartbeat after clear_faults below.
+hb="$(wait_state 4 15)"; expect_fault "$hb" 6 "plant killed"; expect_vent "plant killed"
 grep -q "no lockstep tick" "$out/$run/controller.txt" || fail "the controller did not report the missing ticks"
 cansend vcan0 023#0200000000000000   # clear_faults: refused, still no pressure samples
 snooze 0.5
-hb="$(heartbeat)"; expect_fault "$hb" 2 "plant killed, after clear_faults"
+hb="$(heartbeat)"; expect_fault "$hb" 2 "plant killed, after clear_faults"; expect_fault "$hb" 4 "plant killed, the IMU too"
 # A new plant node, in real time (the controller runs on its own clock now): samples come again.
 start_plant "$run" realtime
 cleared=0

@@ -199,6 +199,37 @@ TEST_F(JointControllerTest, StalePressureSamplesVentWithinTwoTicks) {
   EXPECT_EQ(controller_.reset_faults(now_us_), CommandStatus::kAccepted);
 }
 
+// A dead sensor node: the IMU stops two ticks before the pressures (its last frame came earlier). The IMU's fault
+// vents first, and the pressures' staleness is latched beside it in the fault state.
+TEST_F(JointControllerTest, StreamsThatStopApartAreAllLatched) {
+  arm_into(ControlMode::kDirectPressure);
+  controller_.set_direct_pressures(50.0f, 50.0f, now_us_);
+  run(0.5);
+  for (int k = 0; k < 20; ++k) {
+    now_us_ += 1000;
+    TickInputs in = plant_.sense(now_us_);
+    in.imu_fresh = false;
+    in.pressure_fresh = k < 2;
+    tick(in);
+  }
+  EXPECT_EQ(controller_.status().state, JointState::kFault);
+  EXPECT_EQ(controller_.status().latched_faults & (kFaultImuStale | kFaultPressureStale),
+            kFaultImuStale | kFaultPressureStale);
+  // Idle after a reset, missing streams keep arm() refused but latch nothing.
+  run(0.01);
+  ASSERT_EQ(controller_.reset_faults(now_us_), CommandStatus::kAccepted);
+  run(0.002);
+  ASSERT_EQ(controller_.status().state, JointState::kIdle);
+  for (int k = 0; k < 20; ++k) {
+    now_us_ += 1000;
+    TickInputs in = plant_.sense(now_us_);
+    in.imu_fresh = false;
+    tick(in);
+  }
+  EXPECT_EQ(controller_.status().latched_faults, 0);
+  EXPECT_EQ(controller_.arm(now_us_), CommandStatus::kRefusedFaultStillActive);
+}
+
 TEST_F(JointControllerTest, OverPressureVentsInTheSameTick) {
   arm_into(ControlMode::kDirectPressure);
   controller_.set_direct_pressures(50.0f, 50.0f, now_us_);

@@ -256,7 +256,7 @@ TEST(MpcBudget, EverySolveStaysWithinItsBudgetAndAnEarlyEndKeepsTheBestFeasibleP
       MpcSolver<float, 20, float> solver;
       ASSERT_EQ(solver.configure(p.model, p.weights, p.limits, s), ConfigStatus::kOk);
       const auto r = to_reference<float>(p);
-      Eigen::MatrixXd previous_plan;
+      Eigen::Matrix<double, 2, 20> previous_plan;  // fixed size: GCC 12 -O2 misreads a resized MatrixXd's block copy
       for (int k = 0; k < 4; ++k) {
         const auto& sol = solver.solve(p.x0.cast<float>(), p.previous_input.cast<float>(), r);
         ASSERT_NE(sol.status, SolveStatus::kNumericalTrouble) << "instance " << instance;
@@ -270,7 +270,7 @@ TEST(MpcBudget, EverySolveStaysWithinItsBudgetAndAnEarlyEndKeepsTheBestFeasibleP
           used_previous += sol.used_previous_plan;
           if (k > 0) {
             // The previous plan shifted by one stage, the last stage repeated, projected for this step.
-            Eigen::MatrixXd shifted(2, 20);
+            Eigen::Matrix<double, 2, 20> shifted;
             shifted.leftCols(19) = previous_plan.rightCols(19);
             shifted.col(19) = previous_plan.col(19);
             const double shifted_cost = mpc_test::evaluate_cost(p, projected(p, shifted));
