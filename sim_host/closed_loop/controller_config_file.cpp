@@ -98,6 +98,8 @@ const std::vector<Field>& fields() {
            "rad/s^2/sqrt(Hz)"),
       SJ_F("filter.unmodelled_accel_rad_per_s2", filter.unmodelled_accel_rad_per_s2, "rad/s^2"),
       SJ_F("filter.unmodelled_accel_fraction", filter.unmodelled_accel_fraction, "1"),
+      SJ_F("filter.centripetal_error_fraction", filter.centripetal_error_fraction, "1"),
+      SJ_F("filter.accel_bias_learning_max_rate_rad_per_s", filter.accel_bias_learning_max_rate_rad_per_s, "rad/s"),
       SJ_F("filter.lever_arm_m", filter.lever_arm_m, "m"),
       SJ_F("filter.initial_theta_sigma_rad", filter.initial_theta_sigma_rad, "rad"),
       SJ_F("filter.initial_thetadot_sigma_rad_per_s", filter.initial_thetadot_sigma_rad_per_s, "rad/s"),

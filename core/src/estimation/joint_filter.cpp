@@ -169,7 +169,13 @@ std::uint16_t gyro_update(G7<Scalar>& g, RejectionCounters& rejected, const Join
   return 0;
 }
 
-// Accelerometer angle against h(x) = atan2(g sin theta - r thetaddot(x), g cos theta - r thetadot^2).
+// The accelerometer as the vector it is, one scalar update per axis (sensor frame):
+//   f_x = -g sin theta + r thetaddot(x) + b_x,   f_y = g cos theta - r thetadot^2 + b_y.
+// Not its angle atan2(-f_x, f_y): the angle throws the norm away, and with it the bias's tangential part. A bias
+// fixed in the sensor frame adds the same vector at every pose while gravity turns with the joint, so the norm
+// |R' g + b| changes with the angle; the angle alone sees the tangential part b_x as a tilt of b_x / g at every
+// pose a symmetric swing visits (+-30 deg: the same apparent offset at both ends), the norm sees it as
+// g +- b_x sin 30. With the vector the gyro-measured turn makes both components observable.
 template <typename Scalar>
 std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const JointFilterParams<Scalar>& p,
                            const ImuSample& imu, Scalar drive, Scalar dt) {
@@ -181,58 +187,71 @@ std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const Joi
   }
   const Scalar grav = p.gates.gravity_m_per_s2;
   const Scalar r = p.lever_arm_m;
-  const Scalar theta = g.x[kJointTheta];
-  const Scalar thetadot = g.x[kJointThetaDot];
   const Scalar accel = model_accel(p, g, drive);
-  const Scalar bx = g.x[kJointAccelBiasX];
-  const Scalar by = g.x[kJointAccelBiasY];
-  // With the predicted link acceleration and the bias removed, what is left must be gravity.
-  const Scalar gx = fx - r * accel - bx;
-  const Scalar gy = fy + r * thetadot * thetadot - by;
-  if (std::abs(std::sqrt(gx * gx + gy * gy) - grav) > p.gates.accel_norm_tolerance_m_per_s2) {
-    ++rejected.accel_norm_out_of_range;
-    return kAccelNormOutOfRange;
+  {
+    // With the predicted link acceleration and the bias removed, what is left must be gravity.
+    const Scalar gx = fx - r * accel - g.x[kJointAccelBiasX];
+    const Scalar gy = fy + r * g.x[kJointThetaDot] * g.x[kJointThetaDot] - g.x[kJointAccelBiasY];
+    if (std::abs(std::sqrt(gx * gx + gy * gy) - grav) > p.gates.accel_norm_tolerance_m_per_s2) {
+      ++rejected.accel_norm_out_of_range;
+      return kAccelNormOutOfRange;
+    }
   }
-  const Scalar sin_t = std::sin(theta);
-  const Scalar cos_t = std::cos(theta);
-  const Scalar u = grav * sin_t - r * accel - bx;                // -f_x predicted
-  const Scalar v = grav * cos_t - r * thetadot * thetadot + by;  // f_y predicted
-  const Scalar n2 = u * u + v * v;
-  if (!(n2 > Scalar(0.25) * grav * grav)) {  // the predicted specific force is too small to carry an angle
-    ++rejected.accel_norm_out_of_range;
-    return kAccelNormOutOfRange;
-  }
-  // d atan2(u, v) = (v du - u dv) / (u^2 + v^2)
-  Scalar H[kJointStates] = {};
-  H[kJointTheta] = (v * (grav * cos_t - r * p.accel_from_theta_per_s2) + u * grav * sin_t) / n2;
-  H[kJointThetaDot] = (-v * r * p.accel_from_thetadot_per_s + Scalar(2) * u * r * thetadot) / n2;
-  H[kJointDisturbance] = -v * r * p.accel_from_disturbance_per_s2 / n2;
-  H[kJointUnmodelledAccel] = -v * r / n2;
-  H[kJointAccelBiasX] = -v / n2;
-  H[kJointAccelBiasY] = -u / n2;
-  const Scalar nu = detail::wrap_angle(accel_angle_rad(fx, fy) - std::atan2(u, v));
-  // Isotropic accelerometer noise sigma_f turns into sigma_f / |f| of angle; an unmodelled tangential
-  // acceleration e moves -f_x by r e, and the angle by v r e / |f|^2.
   const Scalar sigma_f2 =
       p.noise.accel_noise_m_per_s2_per_sqrt_Hz * p.noise.accel_noise_m_per_s2_per_sqrt_Hz / dt;
-  // A relative error in the model's coefficients scales its two terms, which nearly cancel in quasi-static
-  // motion; so the error scales with their magnitudes, not with the (small) net acceleration.
+  // The tangential axis carries r times the link acceleration the model may miss. A relative error in the
+  // model's coefficients scales its two terms, which nearly cancel in quasi-static motion; so the error scales
+  // with their magnitudes, not with the (small) net acceleration.
   const Scalar e_prop =
-      p.unmodelled_accel_fraction * (std::abs(accel - p.accel_from_thetadot_per_s * thetadot) +
-                                     std::abs(p.accel_from_thetadot_per_s * thetadot));
+      p.unmodelled_accel_fraction * (std::abs(accel - p.accel_from_thetadot_per_s * g.x[kJointThetaDot]) +
+                                     std::abs(p.accel_from_thetadot_per_s * g.x[kJointThetaDot]));
   const Scalar sigma_e2 = p.unmodelled_accel_rad_per_s2 * p.unmodelled_accel_rad_per_s2 + e_prop * e_prop;
-  const Scalar lever = r * v / n2;
-  const Scalar var = sigma_f2 / n2 + lever * lever * sigma_e2;
-  switch (detail::scalar_update(g, H, nu, var, p.gates.innovation_gate_chi2)) {
-    case detail::UpdateResult::kApplied:
-      return kAccelUsed;
-    case detail::UpdateResult::kGated:
-      ++rejected.accel_gated;
-      return kAccelGated;
-    case detail::UpdateResult::kDegenerate:
-      return 0;
+  // The bias is learned near rest only (the joint's rate, which the gyro measures, not the model's predicted
+  // acceleration, which a model error inflates at rest): in motion the model's errors in the link acceleration
+  // would be taken for a bias and, a bias being nearly constant, stay (0.1 deg at rest after 30 % model errors
+  // on a linear plant).
+  const bool moving = std::abs(g.x[kJointThetaDot]) > p.accel_bias_learning_max_rate_rad_per_s;
+  bool frozen[kJointStates] = {};
+  frozen[kJointAccelBiasX] = frozen[kJointAccelBiasY] = moving;
+  bool used = false, gated = false;
+  auto apply = [&](const Scalar (&H)[kJointStates], Scalar nu, Scalar var) {
+    switch (detail::scalar_update(g, H, nu, var, p.gates.innovation_gate_chi2, frozen)) {
+      case detail::UpdateResult::kApplied: used = true; break;
+      case detail::UpdateResult::kGated: gated = true; break;
+      case detail::UpdateResult::kDegenerate: break;  // P is broken; the health check repairs it
+    }
+  };
+  {
+    const Scalar theta = g.x[kJointTheta];
+    Scalar H[kJointStates] = {};
+    H[kJointTheta] = -grav * std::cos(theta) + r * p.accel_from_theta_per_s2;
+    H[kJointThetaDot] = r * p.accel_from_thetadot_per_s;
+    H[kJointDisturbance] = r * p.accel_from_disturbance_per_s2;
+    H[kJointUnmodelledAccel] = r;
+    H[kJointAccelBiasX] = Scalar(1);
+    const Scalar nu = fx - (-grav * std::sin(theta) + r * accel + g.x[kJointAccelBiasX]);
+    apply(H, nu, sigma_f2 + r * r * sigma_e2);
   }
-  return 0;
+  {
+    // After the tangential update: the radial axis is linearized at the corrected state. The centripetal term
+    // is a model too (the lever arm, the sensors' delay and bandwidth): in fast motion its error would be read
+    // as a bias and a wrong angle (the disturbance impulse's 6 rad/s, r thetadot^2 = 11 m/s^2, left the
+    // estimate 1 deg off for 2 s with a 10 % error). So the radial axis counts mostly at low speed.
+    const Scalar theta = g.x[kJointTheta];
+    const Scalar thetadot = g.x[kJointThetaDot];
+    Scalar H[kJointStates] = {};
+    H[kJointTheta] = -grav * std::sin(theta);
+    H[kJointThetaDot] = Scalar(-2) * r * thetadot;
+    H[kJointAccelBiasY] = Scalar(1);
+    const Scalar nu = fy - (grav * std::cos(theta) - r * thetadot * thetadot + g.x[kJointAccelBiasY]);
+    const Scalar e_c = p.centripetal_error_fraction * r * thetadot * thetadot;
+    apply(H, nu, sigma_f2 + e_c * e_c);
+  }
+  if (gated) ++rejected.accel_gated;
+  std::uint16_t flags = 0;
+  if (used) flags = static_cast<std::uint16_t>(flags | kAccelUsed);
+  if (gated) flags = static_cast<std::uint16_t>(flags | kAccelGated);
+  return flags;
 }
 
 template <typename Scalar>
@@ -275,6 +294,8 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
   const Scalar values[] = {p.accel_process_noise_rad_per_s2_per_sqrt_Hz,
                            p.unmodelled_accel_rad_per_s2,
                            p.unmodelled_accel_fraction,
+                           p.centripetal_error_fraction,
+                           p.accel_bias_learning_max_rate_rad_per_s,
                            p.lever_arm_m,
                            p.accel_from_theta_per_s2,
                            p.accel_from_thetadot_per_s,
@@ -294,7 +315,9 @@ FilterParamsStatus validate(const JointFilterParams<Scalar>& p) {
     if (!std::isfinite(v)) return FilterParamsStatus::kNonFinite;
   }
   if (p.accel_process_noise_rad_per_s2_per_sqrt_Hz < Scalar(0) || p.unmodelled_accel_rad_per_s2 < Scalar(0) ||
-      p.unmodelled_accel_fraction < Scalar(0) || p.disturbance_walk_rad_per_sqrt_s < Scalar(0) ||
+      p.unmodelled_accel_fraction < Scalar(0) || p.centripetal_error_fraction < Scalar(0) ||
+      p.accel_bias_learning_max_rate_rad_per_s < Scalar(0) ||
+      p.disturbance_walk_rad_per_sqrt_s < Scalar(0) ||
       p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s < Scalar(0) || p.accel_bias_walk_m_per_s2_per_sqrt_s < Scalar(0) ||
       p.angle_walk_rad_per_sqrt_s < Scalar(0)) {
     return FilterParamsStatus::kNegativeProcessNoise;

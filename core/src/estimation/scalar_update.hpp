@@ -81,9 +81,12 @@ enum class UpdateResult { kApplied, kGated, kDegenerate };
 //   P - K (P H)' - (P H) K' + (H P H' + r) K K',
 // which is O(N^2) instead of the two N x N products, and symmetric by construction (each entry is computed
 // from the same terms as its mirror).
+// frozen (optional): states whose gain is held at zero, so that this measurement leaves their estimate alone
+// (a Schmidt "consider" update: their uncertainty still enters S and the cross-covariances). Joseph's form holds
+// for any gain, so P stays the covariance of the estimate.
 template <typename Scalar, int N>
 UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar nu, Scalar r,
-                           Scalar gate_chi2) {
+                           Scalar gate_chi2, const bool* frozen = nullptr) {
   Scalar PH[N];
   Scalar S = r;
   for (int i = 0; i < N; ++i) {
@@ -96,7 +99,7 @@ UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar 
   if (nu * nu > gate_chi2 * S) return UpdateResult::kGated;
   Scalar K[N];
   for (int i = 0; i < N; ++i) {
-    K[i] = PH[i] / S;
+    K[i] = (frozen != nullptr && frozen[i]) ? Scalar(0) : PH[i] / S;
     g.x[i] += K[i] * nu;
   }
   for (int i = 0; i < N; ++i) {

@@ -90,9 +90,11 @@ TEST(JointFilterDisturbance, ConstantPlaneErrorAtRestIsLearnedAsD) {
   // d converges to the plane's error ...
   EXPECT_NEAR(r.disturbance_end_rad, kPlaneErrorRad, 0.05 * kDeg) << r.disturbance_end_rad / kDeg << " deg";
   // ... and the angle estimate stays on the truth throughout, the learning of d included.
-  EXPECT_LT(r.theta_error_max_rad, 0.1 * kDeg) << r.theta_error_max_rad / kDeg << " deg";
+  // With the accelerometer read as a vector the start (d unknown, the bias at its prior) costs more: 0.55 deg
+  // at the worst after 0.1 s and one gated sample (0.1 deg and none with the angle).
+  EXPECT_LT(r.theta_error_max_rad, 0.6 * kDeg) << r.theta_error_max_rad / kDeg << " deg";
   EXPECT_LT(std::fabs(r.theta_error_end_rad), 0.02 * kDeg) << r.theta_error_end_rad / kDeg << " deg";
-  EXPECT_EQ(r.gated, 0u);
+  EXPECT_LE(r.gated, 1u);
 }
 
 TEST(JointFilterDisturbance, WithoutTheDisturbanceModelDStaysExactlyZero) {

@@ -66,6 +66,9 @@ TEST(JointFilterParams, EachBadValueIsNamed) {
   check([](P& p) { p.accel_process_noise_rad_per_s2_per_sqrt_Hz = -1.0; },
         FilterParamsStatus::kNegativeProcessNoise);
   check([](P& p) { p.unmodelled_accel_fraction = -0.1; }, FilterParamsStatus::kNegativeProcessNoise);
+  check([](P& p) { p.centripetal_error_fraction = -1.0; }, FilterParamsStatus::kNegativeProcessNoise);
+  check([](P& p) { p.centripetal_error_fraction = kNaN; }, FilterParamsStatus::kNonFinite);
+  check([](P& p) { p.accel_bias_learning_max_rate_rad_per_s = -0.1; }, FilterParamsStatus::kNegativeProcessNoise);
   check([](P& p) { p.lever_arm_m = -0.3; }, FilterParamsStatus::kNegativeLeverArm);
   check([](P& p) { p.gates.gravity_m_per_s2 = 0.0; }, FilterParamsStatus::kNonPositiveGravity);
   check([](P& p) { p.gates.gyro_limit_rad_per_s = 0.0; }, FilterParamsStatus::kNonPositiveGyroLimit);
@@ -228,6 +231,33 @@ struct Ref {
     for (int i = 0; i < N; ++i)
       for (int j = 0; j < N; ++j) P[i][j] -= K[i] * S * K[j];
   }
+  // The same with the gains of `frozen` states held at zero: the optimal gain of the others, and Joseph's form
+  // written out as the two matrix products, (I - K H) P (I - K H)' + K r K'.
+  void update_frozen(const double H[N], double nu, double r, const bool frozen[N]) {
+    double PH[N];
+    double S = r;
+    for (int i = 0; i < N; ++i) {
+      PH[i] = 0.0;
+      for (int j = 0; j < N; ++j) PH[i] += P[i][j] * H[j];
+      S += H[i] * PH[i];
+    }
+    double K[N], A[N][N], AP[N][N];
+    for (int i = 0; i < N; ++i) K[i] = frozen[i] ? 0.0 : PH[i] / S;
+    for (int i = 0; i < N; ++i) x[i] += K[i] * nu;
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) A[i][j] = (i == j ? 1.0 : 0.0) - K[i] * H[j];
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) {
+        AP[i][j] = 0.0;
+        for (int k = 0; k < N; ++k) AP[i][j] += A[i][k] * P[k][j];
+      }
+    for (int i = 0; i < N; ++i)
+      for (int j = 0; j < N; ++j) {
+        double v = K[i] * r * K[j];
+        for (int k = 0; k < N; ++k) v += AP[i][k] * A[j][k];
+        P[i][j] = v;
+      }
+  }
 };
 
 // The model's link acceleration at a state: the A row, the disturbance d, the unmodelled a_u and the drive.
@@ -236,13 +266,12 @@ double model_accel(const JointFilterParams<double>& p, const double x[N], double
          p.accel_from_disturbance_per_s2 * x[kJointDisturbance] + x[kJointUnmodelledAccel] + drive;
 }
 
-// The accelerometer's angle as physics predicts it for a state (independent of the filter's algebra): gravity,
-// the link's tangential and centripetal acceleration at the lever arm, and the sensor's own bias.
-double predicted_accel_angle(const JointFilterParams<double>& p, const double x[N], double drive) {
+// The accelerometer's reading as physics predicts it for a state (independent of the filter's algebra): gravity,
+// the link's tangential and centripetal acceleration at the lever arm, and the sensor's own bias. axis 0: f_x.
+double predicted_accel(const JointFilterParams<double>& p, const double x[N], double drive, int axis) {
   const double g = p.gates.gravity_m_per_s2, r = p.lever_arm_m;
-  const double fx = -g * std::sin(x[kJointTheta]) + r * model_accel(p, x, drive) + x[kJointAccelBiasX];
-  const double fy = g * std::cos(x[kJointTheta]) - r * x[kJointThetaDot] * x[kJointThetaDot] + x[kJointAccelBiasY];
-  return std::atan2(-fx, fy);
+  if (axis == 0) return -g * std::sin(x[kJointTheta]) + r * model_accel(p, x, drive) + x[kJointAccelBiasX];
+  return g * std::cos(x[kJointTheta]) - r * x[kJointThetaDot] * x[kJointThetaDot] + x[kJointAccelBiasY];
 }
 
 TEST(JointFilter, FullStepMatchesReferenceEkf) {
@@ -279,29 +308,33 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
   h_gyro[kJointThetaDot] = 1.0;
   h_gyro[kJointBias] = 1.0;
   ref.update(h_gyro, static_cast<double>(0.56f) - ref.x[kJointThetaDot] - ref.x[kJointBias], 0.01 * 0.01 / dt);
-  // Accelerometer: Jacobian by central differences of the physical prediction.
-  double h_acc[N];
-  for (int i = 0; i < N; ++i) {
-    double xp[N], xm[N];
-    for (int j = 0; j < N; ++j) xp[j] = xm[j] = ref.x[j];
-    xp[i] += 1e-6;
-    xm[i] -= 1e-6;
-    h_acc[i] = (predicted_accel_angle(params, xp, drive) - predicted_accel_angle(params, xm, drive)) / 2e-6;
-  }
-  const double g = params.gates.gravity_m_per_s2, r = 0.3;
-  // The variance uses the predicted specific force without the bias (gravity and the link's acceleration).
+  // Accelerometer: one update per axis, the tangential first; Jacobians by central differences of the
+  // physical prediction at the state each update starts from.
+  const double r = 0.3;
   const double accel = model_accel(params, ref.x, drive);
-  const double u = g * std::sin(ref.x[0]) - r * accel - ref.x[kJointAccelBiasX];
-  const double v = g * std::cos(ref.x[0]) - r * ref.x[1] * ref.x[1] + ref.x[kJointAccelBiasY];
-  const double f2 = u * u + v * v, fy = v;
   // The fraction scales the model's terms: everything but the damping term, and the damping term.
   const double terms = std::fabs(accel + 2.0 * ref.x[1]) + std::fabs(-2.0 * ref.x[1]);
   const double sigma_e2 = 0.3 * 0.3 + 0.1 * terms * 0.1 * terms;
-  const double r_acc = 0.02 * 0.02 / dt / f2 + (r * fy / f2) * (r * fy / f2) * sigma_e2;
-  ref.update(h_acc,
-             std::atan2(static_cast<double>(0.95f), static_cast<double>(9.70f)) -
-                 predicted_accel_angle(params, ref.x, drive),
-             r_acc);
+  const double noise2 = 0.02 * 0.02 / dt;
+  const double reading[2] = {static_cast<double>(-0.95f), static_cast<double>(9.70f)};
+  for (int axis = 0; axis < 2; ++axis) {
+    double h_acc[N];
+    for (int i = 0; i < N; ++i) {
+      double xp[N], xm[N];
+      for (int j = 0; j < N; ++j) xp[j] = xm[j] = ref.x[j];
+      xp[i] += 1e-6;
+      xm[i] -= 1e-6;
+      h_acc[i] = (predicted_accel(params, xp, drive, axis) - predicted_accel(params, xm, drive, axis)) / 2e-6;
+    }
+    // Tangential: r^2 times the unmodelled acceleration; radial: the centripetal term's own error (fraction 1).
+    const double centripetal = params.centripetal_error_fraction * r * ref.x[1] * ref.x[1];
+    const double var = axis == 0 ? noise2 + r * r * sigma_e2 : noise2 + centripetal * centripetal;
+    // At 0.5 rad/s the joint turns faster than accel_bias_learning_max_rate: the bias's gains are zero.
+    bool frozen[N] = {};
+    frozen[kJointAccelBiasX] = frozen[kJointAccelBiasY] =
+        std::fabs(ref.x[kJointThetaDot]) > params.accel_bias_learning_max_rate_rad_per_s;
+    ref.update_frozen(h_acc, reading[axis] - predicted_accel(params, ref.x, drive, axis), var, frozen);
+  }
 
   for (int i = 0; i < N; ++i) {
     EXPECT_NEAR(s.x(i), ref.x[i], 1e-9) << i;
@@ -316,6 +349,9 @@ TEST(JointFilter, FullStepMatchesReferenceEkf) {
   EXPECT_DOUBLE_EQ(out.thetadot_rad_per_s, s.x(kJointThetaDot));
   EXPECT_DOUBLE_EQ(out.gyro_bias_rad_per_s, s.x(kJointBias));
   EXPECT_DOUBLE_EQ(out.theta_sigma_rad, std::sqrt(s.P(0, 0)));
+  // Turning at 0.5 rad/s: the accelerometer's bias is not learned.
+  EXPECT_EQ(s.x(kJointAccelBiasX), predicted.x(kJointAccelBiasX));
+  EXPECT_EQ(s.x(kJointAccelBiasY), predicted.x(kJointAccelBiasY));
   // Both measurements pulled the estimate: the gyro said faster, the accelerometer said a larger angle.
   EXPECT_GT(s.x(kJointThetaDot) + s.x(kJointBias), predicted.x(kJointThetaDot) + predicted.x(kJointBias));
 }

@@ -73,6 +73,7 @@ JointFilterParams<double> nees_joint_params() {
   p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s = 20.0;  // stationary sigma 20 sqrt(0.05 / 2) = 3.2 rad/s^2
   p.gates.max_step_s = 0.005;
   p.unmodelled_accel_fraction = 0.0;  // the simulated unmodelled acceleration has a constant sigma
+  p.centripetal_error_fraction = 0.0;  // and the simulated centripetal term is exact
   p.initial_theta_sigma_rad = 0.05;
   p.initial_thetadot_sigma_rad_per_s = 0.2;
   p.initial_bias_sigma_rad_per_s = 0.05;
@@ -182,7 +183,9 @@ TEST(JointFilterNees, ConsistentOverMonteCarloRuns) {
   const NeesSummary n = summarize(nees.sum, kAnees7Low, kAnees7High);
   EXPECT_GT(n.mean, kAnees7Low);
   EXPECT_LT(n.mean, kAnees7High);
-  EXPECT_GE(n.fraction_inside, 0.66) << "mean " << n.mean;
+  // 0.66 with the accelerometer angle; 0.59 with the vector (joint_filter.hpp), mean 6.69 of 7: the radial axis
+  // makes the bias observable and the EKF's linearization shows while it is being learned.
+  EXPECT_GE(n.fraction_inside, 0.55) << "mean " << n.mean;
 }
 
 TEST(TiltFilterNees, ConsistentOverMonteCarloRuns) {

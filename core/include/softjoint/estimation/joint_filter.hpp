@@ -15,8 +15,8 @@
 // acceleration removed from the accelerometer is the real one and the gyro bias is not dragged by model
 // error. Without a joint model (all a_* zero) it is the classic constant-acceleration kinematic filter.
 // The accelerometer's own bias (PLANT.md: up to 50 mg, i.e. up to 3 deg of apparent tilt) is estimated too: it
-// is fixed in the sensor frame, so as the joint turns it shows up differently in the accelerometer angle while
-// the gyro measures the turn itself; at a single pose it cannot be told from a tilt and stays at its prior.
+// is fixed in the sensor frame while gravity turns with the joint, which the gyro measures: a turn makes both of
+// its components observable; at a single pose it cannot be told from a tilt and stays at its prior.
 // d is the unmeasured disturbance of offset-free control (Muske and Badgwell 2002, Pannocchia and Rawlings
 // 2003): for the equilibrium-plane model it is an equilibrium-angle offset, theta_e = alpha_1 + alpha_2 P_0 +
 // alpha_3 P_1 + d, so a_d = K_s / I. It collects what the linear plane gets wrong at rest (curvature, the
@@ -34,16 +34,18 @@
 // 0.1-0.33 deg RMS on the same motions (tests/unit/estimation/joint_filter_motion_test.cpp).
 // Measurements, in this order every step:
 //   gyro:          z = thetadot + bias + v_g
-//   accelerometer: z = atan2(-f_x, f_y) (imu_sample.hpp) against the prediction
-//                  h(x) = atan2(g sin theta - r thetaddot(x), g cos theta - r thetadot^2),
-//                  i.e. the link acceleration predicted from the filter's own state and the model is removed
-//                  before comparing with theta; the Jacobian of h carries the dependence on thetadot.
-//                  Its variance is the accelerometer noise plus the link acceleration the model may miss:
-//                  sigma_e^2 = unmodelled_accel^2
+//   accelerometer: the vector, one scalar update per sensor axis,
+//                  f_x = -g sin theta + r thetaddot(x) + b_x,  f_y = g cos theta - r thetadot^2 + b_y,
+//                  i.e. the link acceleration predicted from the filter's own state and the model; not the
+//                  angle atan2(-f_x, f_y), which discards the norm and with it the tangential bias b_x (a
+//                  symmetric swing shows it as the same tilt at both ends; the norm differs by 2 b_x sin theta).
+//                  The tangential axis's variance is the noise plus r^2 times the link acceleration the model
+//                  may miss: sigma_e^2 = unmodelled_accel^2
 //                            + (unmodelled_accel_fraction * (|a_theta theta + drive| + |a_thetadot
 //                            thetadot|))^2:
 //                  a relative error in the model's coefficients scales its terms, which nearly cancel in slow
-//                  motion, so the net thetaddot would understate it.
+//                  motion, so the net thetaddot would understate it. The radial axis's is the noise plus
+//                  (centripetal_error_fraction r thetadot^2)^2.
 // Updates are scalar and sequential, in Joseph form and symmetrized, so no matrix is ever inverted.
 //
 // Fixed-size Eigen only, no heap; time is an argument. Instantiated for float (firmware) and double.
@@ -77,6 +79,14 @@ struct JointFilterParams {
   Scalar unmodelled_accel_rad_per_s2 = Scalar(1);
   // Relative error of the model's terms, dimensionless: of |a_theta theta + drive| + |a_thetadot thetadot|.
   Scalar unmodelled_accel_fraction = Scalar(0.1);
+  // Relative error of the centripetal term r thetadot^2 on the accelerometer's radial axis, dimensionless. 1
+  // (the default) trusts that axis only where the term is small against the noise: at rest and in slow motion,
+  // which is where it tells the bias apart from the angle.
+  Scalar centripetal_error_fraction = Scalar(1);
+  // The accelerometer's bias is learned only while the joint turns slower than this (rad/s): in faster motion
+  // the model's link-acceleration errors would pass for a bias and stay. Its gain is held at zero then (the
+  // bias's uncertainty still counts).
+  Scalar accel_bias_learning_max_rate_rad_per_s = Scalar(0.05);
   // Gate lock-out recovery: after this many steps in a row in which the gate refused the gyro or the
   // accelerometer, the covariance is reopened to its initial value (the estimate is kept), so that an estimate
   // which drifted outside its own confidence can be pulled back. 0 (the default) disables it: on the reference
