@@ -2,7 +2,8 @@
 
 The board's UART0 is QEMU's first -serial, a TCP server that waits for its client before the guest starts, so no
 byte is lost. The semihosting arguments select the board's mode (app_main.cpp): "lockstep" (ticks come from the
-plant's lockstep_tick frames) and "exit-on-close" (an SLCAN 'C' prints the statistics and ends the emulation).
+plant's lockstep_tick frames) and "exit-on-close" (an SLCAN 'C' prints the statistics and ends the emulation); extra_args adds more (e.g.
+"watchdog-test").
 """
 import re
 import socket
@@ -15,8 +16,8 @@ def free_port():
         return s.getsockname()[1]
 
 
-def start(image, port, lockstep, output_path):
-    args = "sj" + (",arg=lockstep" if lockstep else "") + ",arg=exit-on-close"
+def start(image, port, lockstep, output_path, extra_args=()):
+    args = "sj" + (",arg=lockstep" if lockstep else "") + ",arg=exit-on-close" + "".join(f",arg={w}" for w in extra_args)
     cmd = ["qemu-system-arm", "-machine", "mps2-an386", "-nographic", "-monitor", "none", "-icount", "shift=0",
            "-semihosting-config", f"enable=on,target=native,arg={args}",
            "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on", "-kernel", image]

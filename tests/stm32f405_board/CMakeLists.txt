@@ -3,7 +3,7 @@
 # when its part is missing: the IMU answers 0x00 (kNoDevice = 2), bxCAN never acknowledges initialisation
 # (kNoDevice = 4, then send kNotOpen = 3), the ADC's DMA never runs (not fresh), and the parameter store's
 # SRAM-resident erase runs and returns, after which QEMU's read-only flash fails the read-back (kVerifyFailed = 5).
-# The watchdog reload for 50 ms at 32 kHz / 4 is 399.
+# The watchdog reload for fw::app::kWatchdogTimeout_us (50 ms) at 32 kHz / 4 is 399.
 set(image ${SOFTJOINT_FIRMWARE_BINARY_DIR}/images/fw_stm32f405_absent_hw.elf)
 set(expected "(?s)clock_advances 1\n.*valves_status 0\n.*valve0_code_after_open 0\n.*pressure_status 0\n")
 string(APPEND expected ".*pressure_fresh_without_dma 0\n.*imu_status 2\n.*imu_fresh 0\n.*can_status 4\n")

@@ -93,6 +93,7 @@ const char* to_string(JointNodeSettingsStatus status) {
     case JointNodeSettingsStatus::kBadNodeId: return "node id outside 1..55";
     case JointNodeSettingsStatus::kBadTelemetryRate: return "telemetry rate above the parameter's limit";
     case JointNodeSettingsStatus::kBadHeartbeatPeriod: return "heartbeat period is 0";
+    case JointNodeSettingsStatus::kBadResetCause: return "reset cause is not a ResetCause";
   }
   return "unknown";
 }
@@ -105,6 +106,7 @@ JointNodeSettingsStatus validate(const JointNodeSettings& s) {
     return JointNodeSettingsStatus::kBadTelemetryRate;
   }
   if (s.heartbeat_period_us == 0) return JointNodeSettingsStatus::kBadHeartbeatPeriod;
+  if (static_cast<uint8_t>(s.reset_cause) >= proto::kResetCauseCount) return JointNodeSettingsStatus::kBadResetCause;
   return JointNodeSettingsStatus::kOk;
 }
 
@@ -405,6 +407,7 @@ void JointNode::queue_heartbeat() {
   m.heartbeat.mpc_budget_exhausted = s.mpc_budget_exhausted != budget_exhausted_at_heartbeat_;
   budget_exhausted_at_heartbeat_ = s.mpc_budget_exhausted;
   m.heartbeat.counter = heartbeat_counter_++;
+  m.heartbeat.reset_cause = settings_.reset_cause;
   overrun_since_heartbeat_ = false;
   queue(m);
 }

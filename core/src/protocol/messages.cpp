@@ -66,6 +66,11 @@ EncodeStatus encode(uint8_t node, const Heartbeat& message, CanFrame* out) {
   detail::put_bits(&payload, 48, 1, message.loop_overrun ? 1u : 0u);
   detail::put_bits(&payload, 49, 1, message.mpc_budget_exhausted ? 1u : 0u);
   detail::put_bits(&payload, 56, 8, message.counter);
+  {
+    const uint64_t raw = static_cast<uint8_t>(message.reset_cause);
+    if (raw >= kResetCauseCount) return EncodeStatus::kOutOfRange;
+    detail::put_bits(&payload, 50, 2, raw);
+  }
   detail::store_frame(make_id(node, Heartbeat::kCommand), payload, out);
   return EncodeStatus::kOk;
 }
@@ -95,6 +100,11 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Heartbeat* out
   {
     const uint64_t raw = detail::get_bits(payload, 56, 8);
     value.counter = static_cast<uint8_t>(raw);
+  }
+  {
+    const uint64_t raw = detail::get_bits(payload, 50, 2);
+    if (raw >= kResetCauseCount) return DecodeStatus::kOutOfRange;
+    value.reset_cause = static_cast<ResetCause>(raw);
   }
   *out = value;
   return DecodeStatus::kOk;

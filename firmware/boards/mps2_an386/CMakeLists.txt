@@ -10,6 +10,6 @@ softjoint_project_warnings(softjoint_board_mps2_an386)
 
 # The joint's firmware for QEMU (JointApp on an SLCAN link, SysTick inner tick, PendSV MPC); see app_main.cpp.
 softjoint_add_firmware_image(NAME softjoint_mps2_an386 BOARD mps2_an386
-  SOURCES app_main.cpp mps2_port.cpp slcan_link.cpp
+  SOURCES app_main.cpp mps2_port.cpp slcan_link.cpp cmsdk_watchdog.cpp
   LIBS softjoint_fw_app softjoint_core softjoint_fw_common
   STACK_BYTES 131072)  # JointController::configure needs more than the board's default 32 KiB (measured: see README)

@@ -11,14 +11,22 @@
 //     against the peer's delayed ACK costs ~40 ms per lockstep tick.
 //   On an SLCAN close ('C') the run's statistics are printed on the semihosting console; with the argument
 //     "exit-on-close" the emulation then ends with status 0.
+//   The watchdog (CMSDK APB watchdog, cmsdk_watchdog.hpp) runs in free-running mode, fw::app::kWatchdogTimeout_us
+//     after the last kick of an inner tick: its NMI half-way records the cause, its reset reboots the image, which
+//     boots disarmed and vented and reports reset_cause watchdog in every heartbeat. In lockstep mode the plant
+//     paces the ticks over a host socket, whose pauses are not the board's: the watchdog stays off.
+//   "watchdog-test" (free running only): the inner tick hangs at its kWatchdogTestHangTick-th tick after a
+//     power-on boot (not after the watchdog's reset), for tests/pil/watchdog_test.py.
 //
 // Run it: qemu-system-arm -machine mps2-an386 -nographic -monitor none -icount shift=0
 //   -semihosting-config enable=on,target=native,arg=sj,arg=lockstep,arg=exit-on-close
 //   -serial tcp:127.0.0.1:PORT,server=on,wait=on,nodelay=on -kernel softjoint_mps2_an386.elf
 
+#include "cmsdk_watchdog.hpp"
 #include "mps2_port.hpp"
 #include "softjoint_fw/app/default_controller_config.hpp"
 #include "softjoint_fw/app/joint_app.hpp"
+#include "softjoint_fw/app/watchdog_timeout.hpp"
 #include "softjoint_fw/instruction_counter.hpp"
 #include "softjoint_fw/semihosting.hpp"
 #include "softjoint_fw/stack_paint.hpp"
@@ -33,6 +41,10 @@ joint::JointController g_controller;  // static: it holds the MPC's matrices
 fw::app::JointApp g_app(&g_port, &g_controller);
 bool g_lockstep = false;
 std::uint32_t g_boot_stack_bytes = 0;
+protocol::ResetCause g_reset_cause = protocol::ResetCause::kPowerOn;
+// watchdog-test: the tick that hangs (300 ms after the boot: several heartbeats went out before it).
+constexpr std::uint32_t kWatchdogTestHangTick = 300;
+bool g_hang_test = false;
 
 void pend_inner_tick() { board::scb_icsr() = board::kIcsrPendStSet; }
 
@@ -68,6 +80,8 @@ void print_stats() {
   out.value("slcan_frames_out", l.frames_out);
   out.value("slcan_bad_lines", l.bad_lines);
   out.value("slcan_rx_dropped", l.rx_dropped);
+  out.value("reset_cause", static_cast<std::uint32_t>(g_reset_cause));
+  out.value("watchdog_kicks", g_port.watchdog_kicks());
   out.value("state", static_cast<std::uint32_t>(g_app.node().controller().status().state));
   out.hex("latched_faults", g_app.node().controller().status().latched_faults);
   out.value("stack_high_water_boot_bytes", g_boot_stack_bytes);
@@ -80,7 +94,20 @@ void print_stats() {
 
 extern "C" void SysTick_Handler() {
   if (!g_lockstep) g_port.count_tick();
+  if (g_hang_test && g_app.stats().ticks == kWatchdogTestHangTick) {
+    for (;;) asm volatile("" ::: "memory");  // the hung inner tick: no kick any more
+  }
   g_app.inner_tick();
+}
+
+// The watchdog's first expiry (AN386 wires it to the NMI): the inner tick has stopped. Record why for the next
+// boot; the reset follows at the second expiry. Any other NMI is a fault.
+extern "C" void NMI_Handler() {
+  if (!board::watchdog::note_expiry()) {
+    fw::semihosting::write0("FAULT NMI not from the watchdog\n");
+    fw::semihosting::exit(130);
+  }
+  fw::semihosting::write0("watchdog: the inner tick stopped kicking; reset at the second expiry\n");
 }
 
 extern "C" void PendSV_Handler() { g_app.mpc_work(); }
@@ -96,15 +123,20 @@ int main() {
   board::semihosting_command_line(cmdline, sizeof cmdline);
   g_lockstep = board::has_word(cmdline, "lockstep");
   const bool exit_on_close = board::has_word(cmdline, "exit-on-close");
+  g_reset_cause = board::watchdog::take_reset_cause();
+  g_hang_test = !g_lockstep && board::has_word(cmdline, "watchdog-test") &&
+                g_reset_cause == protocol::ResetCause::kPowerOn;
 
   joint::ControllerConfig config;
   fw::app::default_controller_config(&config);
   joint::JointNodeSettings settings;
   settings.firmware_build = fw::app::kDefaultConfigBuild;
+  settings.reset_cause = g_reset_cause;
   const joint::ConfigError boot = g_app.boot(config, settings);
   fw::semihosting::ConsolePrinter out;
   out.line(g_lockstep ? "softjoint_mps2_an386: lockstep" : "softjoint_mps2_an386: free running at 1 kHz");
   out.value("boot_config_error", static_cast<std::uint32_t>(boot));
+  out.value("reset_cause", static_cast<std::uint32_t>(g_reset_cause));
   // The boot (JointController::configure) is the deepest stack of the run; paint again so that the statistics
   // also show what the running joint (main loop + SysTick + PendSV, all on the main stack) needs. Nothing below
   // SP is live here and no interrupt is enabled yet.
@@ -122,6 +154,7 @@ int main() {
     board::systick().rvr = board::kSystemClockHz / 1000U - 1U;
     board::systick().cvr = 0U;
     board::systick().csr = 0x7U;  // processor clock, interrupt, enable
+    board::watchdog::start(fw::app::kWatchdogTimeout_us);
   }
   for (;;) {
     g_link.poll(64);

@@ -7,8 +7,12 @@ ENTRY(Reset_Handler)
 MEMORY
 {
   FLASH (rx)  : ORIGIN = 0x00000000, LENGTH = 4M
-  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M
+  RAM   (rwx) : ORIGIN = 0x20000000, LENGTH = 4M - 16
 }
+
+/* The last 16 bytes of RAM: the reset record (cmsdk_watchdog.cpp), in no section, so that QEMU's reset (which
+ * reloads every ELF segment) leaves it as the watchdog's NMI wrote it. */
+__reset_record = ORIGIN(RAM) + LENGTH(RAM);
 
 /* Fixed stack reserve, painted at reset for the high-water mark. An image may override it with
  * -Wl,--defsym=__stack_size=<bytes>. */

@@ -1,8 +1,11 @@
 #pragma once
 // JointApp's BoardPort on mps2_an386 in QEMU: no sensors or valves of its own -- the plant I/O frames on the SLCAN
 // link are its wiring -- SysTick counts the time in free-running mode, PendSV runs the MPC, the APB timer 1
-// instruction counter measures the work, and the parameters live in RAM (QEMU has no persistent flash here).
+// instruction counter measures the work, the CMSDK watchdog is kicked at the end of every inner tick (once
+// started: free-running mode only, see app_main.cpp), and the parameters live in RAM (QEMU has no persistent flash
+// here).
 
+#include "cmsdk_watchdog.hpp"
 #include "slcan_link.hpp"
 #include "softjoint_fw/app/board_port.hpp"
 
@@ -27,7 +30,10 @@ class Mps2Port final : public fw::app::BoardPort {
   bool receive_plant_frame(protocol::CanFrame* frame) override { return link_->plant_rx().pop(frame); }
   bool send_plant_frame(const protocol::CanFrame& frame) override { return link_->tx().push(frame); }
   void request_mpc() override { scb_icsr() = kIcsrPendSvSet; }
-  void kick_watchdog() override { ++kicks_; }
+  void kick_watchdog() override {
+    ++kicks_;
+    watchdog::kick();
+  }
   bool load_parameters(fw::app::ParameterRecord* record) override {
     if (!stored_) return false;
     *record = record_;

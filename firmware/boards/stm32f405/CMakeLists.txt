@@ -46,4 +46,4 @@ add_custom_target(softjoint_stm32f405_fit ALL
 # Emulator test image (never flashed): the drivers on QEMU netduinoplus2 with the hardware absent; run and checked
 # by tests/stm32f405_board.
 softjoint_add_firmware_image(NAME fw_stm32f405_absent_hw BOARD stm32f405_qemu
-  SOURCES absent_hw_check.cpp LIBS softjoint_stm32f405_drivers softjoint_core)
+  SOURCES absent_hw_check.cpp LIBS softjoint_stm32f405_drivers softjoint_fw_app softjoint_core)

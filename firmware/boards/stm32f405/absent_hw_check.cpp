@@ -10,6 +10,7 @@
 #include "param_flash.hpp"
 #include "pressure_adc.hpp"
 #include "softjoint/protocol/protocol_constants.hpp"
+#include "softjoint_fw/app/watchdog_timeout.hpp"
 #include "softjoint_fw/semihosting.hpp"
 #include "timers.hpp"
 #include "valve_dac.hpp"
@@ -57,7 +58,7 @@ int main() {
   out.value("can_send_status", static_cast<uint32_t>(g_can.send(frame, 0)));
 
   board::IwdgSettings iwdg;
-  out.value("watchdog_status", static_cast<uint32_t>(board::watchdog::start(50'000, &iwdg)));
+  out.value("watchdog_status", static_cast<uint32_t>(board::watchdog::start(fw::app::kWatchdogTimeout_us, &iwdg)));
   out.value("watchdog_reload", iwdg.reload);
 
   board::ParamEntry entries[board::kMaxParamEntries];

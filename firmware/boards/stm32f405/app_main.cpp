@@ -20,6 +20,7 @@
 #include "pressure_adc.hpp"
 #include "softjoint_fw/app/default_controller_config.hpp"
 #include "softjoint_fw/app/joint_app.hpp"
+#include "softjoint_fw/app/watchdog_timeout.hpp"
 #include "softjoint_fw/instruction_counter.hpp"
 #include "softjoint_fw/stack_paint.hpp"
 #include "stm32_port.hpp"
@@ -33,8 +34,6 @@ using namespace softjoint;
 
 constexpr uint32_t kTickPriority = 1;
 constexpr uint32_t kIoPriority = 0;
-// The tick kicks every 1 ms; 50 ms nominal is >= 34 ms at the fastest LSI (47 kHz): many missed ticks, not one.
-constexpr uint32_t kWatchdogTimeout_us = 50'000;
 
 board::MicrosecondClock g_clock;
 board::Bxcan1 g_can(&g_clock);
@@ -87,6 +86,7 @@ int main() {
   fw::app::default_controller_config(&config);
   joint::JointNodeSettings settings;
   settings.firmware_build = fw::app::kDefaultConfigBuild;
+  settings.reset_cause = g_boot_status.watchdog_reset != 0U ? protocol::ResetCause::kWatchdog : protocol::ResetCause::kPowerOn;
   g_boot_status.config = static_cast<uint32_t>(g_app.boot(config, settings));
   g_boot_status.params = static_cast<uint32_t>(g_params.record_status());
 
@@ -98,7 +98,7 @@ int main() {
 
   // SHPR3 [23:16]: PendSV at the lowest priority, below the tick.
   board::reg(0xE000ED20U) = (board::reg(0xE000ED20U) & ~(0xFFU << 16)) | (0xF0U << 16);
-  g_boot_status.watchdog = static_cast<uint32_t>(board::watchdog::start(kWatchdogTimeout_us, nullptr));
+  g_boot_status.watchdog = static_cast<uint32_t>(board::watchdog::start(fw::app::kWatchdogTimeout_us, nullptr));
   board::tick_timer_start(1000, kTickPriority, [] { g_app.inner_tick(); });
 
   const bool degraded = g_boot_status.valves != 0 || g_boot_status.pressure != 0 || g_boot_status.imu != 0 ||

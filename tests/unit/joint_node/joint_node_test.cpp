@@ -139,6 +139,34 @@ TEST_F(JointNodeTest, HeartbeatEvery100msWithStateAndCounter) {
   EXPECT_EQ(node_.counters().ticks, 1000u);
 }
 
+TEST_F(JointNodeTest, EveryHeartbeatCarriesTheResetCauseOfTheBoot) {
+  for (int i = 0; i < 250; ++i) tick();
+  for (const auto& m : sent_of(proto::MessageKind::kHeartbeat)) {
+    EXPECT_EQ(m.heartbeat.reset_cause, proto::ResetCause::kPowerOn);
+  }
+  // The board read its reset flags: the watchdog fired. The first heartbeat of the new boot says so, every one after.
+  JointController controller;
+  JointNode node(&controller);
+  JointNodeSettings settings = settings_;
+  settings.reset_cause = proto::ResetCause::kWatchdog;
+  ASSERT_EQ(node.boot(config_, settings), ConfigError::kOk);
+  int heartbeats = 0;
+  for (uint64_t t = 1000; t <= 300000; t += 1000) {
+    TickInputs in;
+    in.now_us = t;
+    node.tick(in);
+    proto::CanFrame f;
+    while (node.pop_tx(&f)) {
+      proto::Message m;
+      ASSERT_EQ(proto::decode(f, proto::kAnyNode, &m), proto::DecodeStatus::kOk);
+      if (m.kind != proto::MessageKind::kHeartbeat) continue;
+      ++heartbeats;
+      EXPECT_EQ(m.heartbeat.reset_cause, proto::ResetCause::kWatchdog);
+    }
+  }
+  EXPECT_EQ(heartbeats, 3);
+}
+
 TEST_F(JointNodeTest, HeartbeatAfterStallKeepsPeriodFromNow) {
   tick();
   now_us_ += 1000000;  // a one-second stall: one late heartbeat, not ten
@@ -713,6 +741,10 @@ TEST(JointNodeBoot, InvalidSettingsOrConfigFailTheBoot) {
   JointNodeSettings hb;
   hb.heartbeat_period_us = 0;
   EXPECT_EQ(validate(hb), JointNodeSettingsStatus::kBadHeartbeatPeriod);
+  JointNodeSettings cause;
+  cause.reset_cause = static_cast<proto::ResetCause>(proto::kResetCauseCount);
+  EXPECT_EQ(validate(cause), JointNodeSettingsStatus::kBadResetCause);
+  EXPECT_STRNE(to_string(JointNodeSettingsStatus::kBadResetCause), "unknown");
 
   JointController c2;
   JointNode n2(&c2);

@@ -46,7 +46,14 @@ TEST(ProtocolFields, SetAndGetReachTheStructMembers) {
   EXPECT_EQ(value, 3.0);
   ASSERT_TRUE(sp::set_field(&message, 4, 1.0));  // mpc_budget_exhausted
   EXPECT_TRUE(message.heartbeat.mpc_budget_exhausted);
-  EXPECT_FALSE(sp::get_field(message, 6, &value));
+  ASSERT_TRUE(sp::set_field(&message, 6, 1.0));  // reset_cause (an enum, listed after counter)
+  EXPECT_EQ(message.heartbeat.reset_cause, sp::ResetCause::kWatchdog);
+  ASSERT_TRUE(sp::set_field(&message, 6, 2.0));  // not a ResetCause: the encoder refuses it
+  sp::CanFrame refused;
+  message.node = 1;
+  EXPECT_EQ(sp::encode(message, &refused), sp::EncodeStatus::kOutOfRange);
+  ASSERT_TRUE(sp::set_field(&message, 6, 0.0));
+  EXPECT_FALSE(sp::get_field(message, 7, &value));
   EXPECT_FALSE(sp::get_field(message, 0, nullptr));
 
   EXPECT_FALSE(sp::set_field(&message, 5, 2.5));   // counter is an integer

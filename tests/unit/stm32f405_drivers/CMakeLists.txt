@@ -8,4 +8,4 @@ softjoint_add_unit_test(NAME test_stm32f405_drivers
           ${portable}/icm42688_convert.cpp ${portable}/iwdg_config.cpp ${portable}/param_record.cpp
           ${portable}/timer_division.cpp
   LIBS softjoint_hal)
-target_include_directories(test_stm32f405_drivers PRIVATE ${portable})
+target_include_directories(test_stm32f405_drivers PRIVATE ${portable} ${PROJECT_SOURCE_DIR}/firmware/app/include)

@@ -1,6 +1,8 @@
 // timeout = 4 * 2^PR * (RLR + 1) / f_LSI (RM0090 21.3.3), worked by hand at the nominal 32 kHz.
 #include "iwdg_config.hpp"
 
+#include "softjoint_fw/app/watchdog_timeout.hpp"
+
 #include <gtest/gtest.h>
 
 namespace sb = softjoint::board;
@@ -48,4 +50,14 @@ TEST(Stm32Iwdg, RefusesImpossibleTimeouts) {
   EXPECT_EQ(sb::compute_iwdg_settings(50, sb::kLsiNominalHz, &s), sb::IwdgStatus::kTooShort);
   EXPECT_EQ(sb::compute_iwdg_settings(1000, 0, &s), sb::IwdgStatus::kBadLsi);
   EXPECT_STRNE(sb::to_string(sb::IwdgStatus::kTooLong), "unknown");
+}
+
+// The board's IWDG comes from the one timeout every board uses (the mps2_an386's CMSDK watchdog resets at the same
+// 50 ms): 400 counts at /4, and even at the fastest LSI many 1 ms ticks must be lost before it fires.
+TEST(Stm32Iwdg, TheBoardTimeoutIsTheSharedOne) {
+  const sb::IwdgSettings s = settings_for(softjoint::fw::app::kWatchdogTimeout_us);
+  EXPECT_EQ(s.prescaler_code, 0u);
+  EXPECT_EQ(s.reload, 399u);
+  EXPECT_EQ(sb::iwdg_timeout_us(s, sb::kLsiNominalHz), softjoint::fw::app::kWatchdogTimeout_us);
+  EXPECT_GE(sb::iwdg_timeout_us(s, sb::kLsiMaxHz), 30'000u);
 }

@@ -36,13 +36,16 @@ struct JointNodeSettings {
   uint8_t firmware_minor = 1;
   uint8_t firmware_patch = 0;
   uint32_t firmware_build = 0;        // read-only parameter 50
+  // Why the board's processor last started (its reset flags, read at boot): every heartbeat carries it.
+  protocol::ResetCause reset_cause = protocol::ResetCause::kPowerOn;
 };
 
 enum class JointNodeSettingsStatus : uint8_t {
   kOk = 0,
   kBadNodeId,         // outside protocol::kNodeMin..kNodeMax
   kBadTelemetryRate,  // above 1000 Hz or above the parameter table's limit
-  kBadHeartbeatPeriod // 0
+  kBadHeartbeatPeriod, // 0
+  kBadResetCause,      // not a protocol::ResetCause
 };
 
 const char* to_string(JointNodeSettingsStatus status);

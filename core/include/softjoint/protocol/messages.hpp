@@ -22,6 +22,13 @@ enum class JointState : uint8_t {
 };
 inline constexpr uint8_t kJointStateCount = 5;
 
+// Why the joint's processor last started (heartbeat): power-on or a reset the board cannot tell apart, or its watchdog (the inner tick stopped)
+enum class ResetCause : uint8_t {
+  kPowerOn = 0,
+  kWatchdog = 1,
+};
+inline constexpr uint8_t kResetCauseCount = 2;
+
 // Controller selected by set_mode
 enum class ControlMode : uint8_t {
   kVent = 0,
@@ -137,6 +144,7 @@ struct Heartbeat {
   bool loop_overrun = false;  // a control period missed its deadline since the last heartbeat
   bool mpc_budget_exhausted = false;  // an MPC solve ran out of its work budget since the last heartbeat (its plan: the best feasible one)
   uint8_t counter = 0;  // 0..255, wraps at 256
+  ResetCause reset_cause = ResetCause::kPowerOn;  // why the processor last started, the same in every heartbeat until the next reset
 };
 
 // Vent both bladders now and latch the emergency_stop fault. Bus system, sent by operator.
