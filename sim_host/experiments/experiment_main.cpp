@@ -1,5 +1,5 @@
 // softjoint_experiment NAME [--out DIR] [--seed N] [--controller FILE] [--set key=value]...
-//                          [--plant FILE] [--plant-set key=value]... [--decimate N]
+//                          [--plant FILE] [--plant-set key=value]... [--decimate N] [--hours H]
 // Runs one experiment of issue 4 (or `list`), writes DIR/NAME/*.csv, DIR/NAME/controller.ini (the complete
 // configuration that ran) and DIR/NAME/summary.json. DIR defaults to <source>/build/experiments.
 
@@ -18,9 +18,10 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: softjoint_experiment NAME|list [--out DIR] [--seed N] [--controller FILE] [--set key=value]...\n"
-               "                            [--plant FILE] [--plant-set key=value]... [--decimate N]\n"
+               "                            [--plant FILE] [--plant-set key=value]... [--decimate N] [--hours H]\n"
                "  --set       a controller key (sim_host/closed_loop/controller_config_file.hpp)\n"
-               "  --plant-set a plant key (sim_host/params/plant_nominal.ini)\n");
+               "  --plant-set a plant key (sim_host/params/plant_nominal.ini)\n"
+               "  --hours     simulated hours of the soak (default 1)\n");
   return 2;
 }
 
@@ -66,6 +67,8 @@ int main(int argc, char** argv) {
       ctx.plant_overrides.push_back(v);
     } else if (a == "--decimate" && value(&v)) {
       ctx.csv_decimation = std::atoi(v.c_str());
+    } else if (a == "--hours" && value(&v)) {
+      ctx.soak_hours = std::strtod(v.c_str(), nullptr);
     } else {
       return usage();
     }

@@ -596,6 +596,8 @@ const std::vector<Experiment>& experiments() {
       {"tracking", "0.1-1 Hz sines: RMS error, phase lag", run_tracking},
       {"montecarlo", "20 perturbed plants with latency: pass rate", run_montecarlo},
       {"faults", "every plant, bus and time fault alone: detected, ticks to the safe state", run_faults},
+      {"soak", "--hours H of random operator traffic and plant faults with recoveries: every event explained",
+       run_soak_experiment},
   };
   return list;
 }

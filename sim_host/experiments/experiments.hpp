@@ -30,5 +30,6 @@ bool run_disturbance(const RunContext& ctx, JsonObject* summary, std::string* er
 bool run_tracking(const RunContext& ctx, JsonObject* summary, std::string* error);
 bool run_montecarlo(const RunContext& ctx, JsonObject* summary, std::string* error);
 bool run_faults(const RunContext& ctx, JsonObject* summary, std::string* error);  // fault_matrix.cpp
+bool run_soak_experiment(const RunContext& ctx, JsonObject* summary, std::string* error);  // soak.cpp
 
 }  // namespace softjoint::experiments

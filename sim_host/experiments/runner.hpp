@@ -20,6 +20,7 @@ struct RunContext {
   std::string plant_file;                   // the plant parameter file
   std::vector<std::string> plant_overrides; // --plant-set, applied after each scenario's own overrides
   int csv_decimation = 1;                   // every n-th tick into the CSV logs
+  double soak_hours = 1.0;                  // the soak's simulated hours (--hours)
 };
 
 // Runs `scenario` (its seed replaced by ctx.seed unless keep_seed) with `config`. False with a reason if the

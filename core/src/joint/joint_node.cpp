@@ -32,7 +32,8 @@ bool is_joint_message(MessageKind kind) {
 bool is_acknowledged_command(uint8_t command) {
   return command == proto::EmergencyStop::kCommand || command == proto::ArmRequest::kCommand ||
          command == proto::SetMode::kCommand || command == proto::Setpoint::kCommand ||
-         command == proto::DirectPressure::kCommand || command == proto::ParamRequest::kCommand;
+         command == proto::SetpointStiffness::kCommand || command == proto::DirectPressure::kCommand ||
+         command == proto::ParamRequest::kCommand;
 }
 
 bool is_plain_emergency_stop(const proto::CanFrame& f) {
@@ -361,6 +362,10 @@ void JointNode::after_tick(const TickOutputs& out, uint64_t now) {
     next_heartbeat_us_ = now;
     next_telemetry_us_ = now;
   }
+  if (restart_telemetry_) {
+    restart_telemetry_ = false;
+    next_telemetry_us_ = now;
+  }
   if (now >= next_heartbeat_us_) {
     queue_heartbeat();
     next_heartbeat_us_ += settings_.heartbeat_period_us;
@@ -503,7 +508,7 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
   }
   if (id == pid::kTelemetryRateHz) {
     settings_.telemetry_rate_hz = static_cast<uint32_t>(value);
-    schedule_started_ = false;  // restart the schedule at the next tick
+    restart_telemetry_ = true;  // telemetry from the next tick at the new rate; the heartbeat keeps its period
     return proto::ParamStatus::kOk;
   }
 

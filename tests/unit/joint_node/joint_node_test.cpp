@@ -453,6 +453,22 @@ TEST_F(JointNodeTest, StiffnessRangeFollowsThePressureLimitsBothWays) {
                    config_.stiffness_limits.stiffness_pressure_min_kPa);
 }
 
+// Found by the soak: a telemetry rate set restarted the heartbeat's schedule too (an extra, early heartbeat).
+TEST_F(JointNodeTest, ATelemetryRateSetKeepsTheHeartbeatPeriod) {
+  for (int i = 0; i < 150; ++i) tick();  // heartbeats at 1 ms and 101 ms
+  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
+  sent_.clear();
+  sent_at_us_.clear();
+  for (int i = 0; i < 300; ++i) tick();
+  std::vector<uint64_t> times;
+  for (std::size_t i = 0; i < sent_.size(); ++i) {
+    if (sent_[i].kind == proto::MessageKind::kHeartbeat) times.push_back(sent_at_us_[i]);
+  }
+  EXPECT_EQ(times, (std::vector<uint64_t>{201000u, 301000u, 401000u}));
+  const auto state = sent_of(proto::MessageKind::kTelemetryState);
+  EXPECT_EQ(state.size(), 15u);  // at once, then every 20 ms
+}
+
 TEST_F(JointNodeTest, TelemetryAtTheConfiguredRate) {
   tick();
   ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
@@ -532,6 +548,14 @@ TEST_F(JointNodeTest, EveryCommandIsAcknowledgedWithItsReason) {
   proto::CanFrame short_setpoint = frame_of(sp);
   short_setpoint.dlc = 4;
   EXPECT_EQ(ack_of(short_setpoint).reason, proto::AckReason::kMalformed);
+  proto::SetpointStiffness sps;  // found by the soak: a malformed setpoint_stiffness went unanswered
+  sps.theta_goal_rad = 0.1f;
+  sps.stiffness_Nm_per_rad = 3.0f;
+  proto::CanFrame short_stiffness = frame_of(sps);
+  short_stiffness.dlc = 5;
+  a = ack_of(short_stiffness);
+  EXPECT_EQ(a.command, proto::SetpointStiffness::kCommand);
+  EXPECT_EQ(a.reason, proto::AckReason::kMalformed);
   proto::CanFrame bad_mode = frame_of(mpc);
   bad_mode.data[0] = 9;
   EXPECT_EQ(ack_of(bad_mode).reason, proto::AckReason::kInvalidMode);
@@ -555,7 +579,7 @@ TEST_F(JointNodeTest, EveryCommandIsAcknowledgedWithItsReason) {
   const proto::CommandAck first = ack_of(arm_frame(proto::ArmAction::kDisarm));
   const proto::CommandAck second = ack_of(arm_frame(proto::ArmAction::kDisarm));
   EXPECT_EQ(static_cast<uint8_t>(second.counter - first.counter), 1);
-  EXPECT_EQ(node_.counters().acks_sent, 16u);
+  EXPECT_EQ(node_.counters().acks_sent, 17u);
 }
 
 TEST_F(JointNodeTest, EveryParamRequestGetsAResponseEvenNanInfBadOpOrShort) {

@@ -181,6 +181,7 @@ class JointNode {
   bool schedule_started_ = false;
   uint64_t next_heartbeat_us_ = 0;
   uint64_t next_telemetry_us_ = 0;
+  bool restart_telemetry_ = false;  // a telemetry rate set: the telemetry schedule starts again at the next tick
   uint8_t heartbeat_counter_ = 0;
   bool overrun_since_heartbeat_ = false;
   uint32_t budget_exhausted_at_heartbeat_ = 0;  // ControllerStatus::mpc_budget_exhausted when the last heartbeat went
