@@ -32,8 +32,11 @@ else()
   # (tests/fuzz links them with -fsanitize=fuzzer).
   set(softjoint_host_dirs hal sim_host tools tests benchmarks)
   if(SOFTJOINT_FUZZ)
-    add_compile_options(-fsanitize=fuzzer-no-link)
-    target_compile_options(softjoint_core PRIVATE -fsanitize=fuzzer-no-link)
+    # No coverage feedback inside the solvers' numerics (tests/fuzz/coverage_ignorelist.txt says why).
+    set(softjoint_fuzz_flags -fsanitize=fuzzer-no-link
+        -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
+    add_compile_options(${softjoint_fuzz_flags})
+    target_compile_options(softjoint_core PRIVATE ${softjoint_fuzz_flags})
     set(softjoint_host_dirs hal sim_host tests/fuzz)
   endif()
   enable_testing()

@@ -14,6 +14,11 @@
 // runs on the board. An iteration-capped result takes the same path through the controller as a converged one
 // (usable, applied, counted), so the node's logic is exercised at a small fraction of the cost of the tuned
 // solve under ASan; the solvers' numerics have their own tests (tests/unit/mpc, tests/unit/baseline).
+// Work per input is bounded so that the target runs at thousands of inputs a second: at most kMaxTicksPerInput
+// ticks (the harness's configuration has a 100 ms command timeout, the table's range allows it, so a timeout fits
+// in an input) and at most kMaxParamSetsPerInput parameter sets (each accepted one rebuilds the MPC in
+// configure(), ~1 ms under ASan; further set requests go out as gets). The fuzz preset also leaves the solvers'
+// numerics without coverage instrumentation (coverage_ignorelist.txt). None of this changes a checked invariant.
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -33,7 +38,9 @@ using sj::joint::JointState;
 namespace {
 
 constexpr uint8_t kNode = 5;
-constexpr int kMaxTicksPerInput = 600;  // more than the 500 ms command timeout
+constexpr int kMaxTicksPerInput = 150;     // more than the harness's 100 ms command timeout
+constexpr int kMaxParamSetsPerInput = 2;   // enough for "set a limit, then arm" (defects 1, 2, 6)
+constexpr int kOperatorHeartbeatTicks = 50;  // the harness's operator heartbeat, within the command timeout
 
 // Reads the fuzzer's bytes; past the end everything is 0.
 class Bytes {
@@ -80,11 +87,13 @@ struct Harness {
   bool operator_present = true;
   uint32_t frames_given = 0;
   bool reset_attempted = false;  // a clear_faults was given in this step
+  int param_sets = 0;
 
   static sj::joint::ControllerConfig config() {
     sj::joint::ControllerConfig c;
     c.joint.stiffness_Nm_per_rad = 25.0;
     c.mpc_period_ticks = 20;
+    c.supervisor.command_timeout_s = 0.1f;
     c.mpc_settings.max_iterations = 2;
     c.baseline_settings.max_iterations = 2;
     return c;
@@ -199,6 +208,7 @@ struct Harness {
       default: {
         proto::ParamRequest r;
         r.op = in.u8() & 1u ? proto::ParamOp::kSet : proto::ParamOp::kGet;
+        if (r.op == proto::ParamOp::kSet && param_sets++ >= kMaxParamSetsPerInput) r.op = proto::ParamOp::kGet;
         const uint8_t which = in.u8();
         const proto::ParamInfo& info = proto::kParamTable[which % proto::kParamCount];
         r.param_id = which >= 240 ? in.u16() : info.id;
@@ -254,7 +264,7 @@ struct Harness {
       }
       case 5: {
         const uint8_t b = in.u8();
-        if (b & 2u) operator_present = !operator_present;  // the harness's operator heartbeat every 100 ticks
+        if (b & 2u) operator_present = !operator_present;  // the harness's operator heartbeat
         node.report_loop_timing(in.value(0.0f, 0.01f), (b & 1u) != 0);
         break;
       }
@@ -265,7 +275,9 @@ struct Harness {
         const int count = (b >> 5) == 7 ? 32 : 1 + (b >> 5);
         for (int k = 0; k < count && ticks < kMaxTicksPerInput; ++k) {
           advance_time(in, k == 0 ? static_cast<uint8_t>(b & 7u) : 7u);
-          if (operator_present && ticks % 100 == 99) system(proto::OperatorHeartbeat{});
+          if (operator_present && ticks % kOperatorHeartbeatTicks == kOperatorHeartbeatTicks - 1) {
+            system(proto::OperatorHeartbeat{});
+          }
           sensors_from_plant((b & 8u) == 0, (b & 16u) == 0);
           tick();
           drain();
