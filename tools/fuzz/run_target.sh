@@ -10,6 +10,9 @@ if [ ! -x "$bin" ]; then
   exit 1
 fi
 mkdir -p "$work/new" "$work/artifacts"
+# Findings are this run's artifacts only (an earlier run's stay in the directory for inspection).
+start_marker="$work/.run_started"
+touch "$start_marker"
 # Per-target libFuzzer flags (tests/fuzz/<target>.flags, one line), e.g. a shorter -max_len for the node.
 flags_file="$(dirname "$corpus")/../$name.flags"
 flags=(-max_len=4096)
@@ -19,7 +22,7 @@ if [ -f "$flags_file" ]; then read -r -a flags <"$flags_file"; fi
 rc=$?
 stat() { sed -n "s/^stat::$1: *//p" "$work/log.txt" | tail -1; }
 runs="$(stat number_of_executed_units)"; rate="$(stat average_exec_per_sec)"
-findings="$(find "$work/artifacts" -type f | wc -l)"
+findings="$(find "$work/artifacts" -type f -newer "$start_marker" | wc -l)"
 seeds="$(find "$corpus" -type f | wc -l)"
 printf '{"target": "%s", "seconds": %s, "inputs_run": %s, "inputs_per_s": %s, "seed_inputs": %s, "findings": %s, "exit_code": %s}\n' \
   "$name" "$seconds" "${runs:-0}" "${rate:-0}" "$seeds" "$findings" "$rc" >"$work/result.json"
