@@ -3,7 +3,7 @@
 The board's UART0 is QEMU's first -serial, a TCP server that waits for its client before the guest starts, so no
 byte is lost. The semihosting arguments select the board's mode (app_main.cpp): "lockstep" (ticks come from the
 plant's lockstep_tick frames) and "exit-on-close" (an SLCAN 'C' prints the statistics and ends the emulation); extra_args adds more (e.g.
-"watchdog-test").
+"watchdog"); icount "shift=0,sleep=off" keeps the guest's clock off the host's while it sleeps.
 """
 import re
 import socket
@@ -16,9 +16,9 @@ def free_port():
         return s.getsockname()[1]
 
 
-def start(image, port, lockstep, output_path, extra_args=()):
+def start(image, port, lockstep, output_path, extra_args=(), icount="shift=0"):
     args = "sj" + (",arg=lockstep" if lockstep else "") + ",arg=exit-on-close" + "".join(f",arg={w}" for w in extra_args)
-    cmd = ["qemu-system-arm", "-machine", "mps2-an386", "-nographic", "-monitor", "none", "-icount", "shift=0",
+    cmd = ["qemu-system-arm", "-machine", "mps2-an386", "-nographic", "-monitor", "none", "-icount", icount,
            "-semihosting-config", f"enable=on,target=native,arg={args}",
            "-serial", f"tcp:127.0.0.1:{port},server=on,wait=on,nodelay=on", "-kernel", image]
     out = open(output_path, "w")

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""The watchdog fires on the emulated board: softjoint_mps2_an386 in QEMU, free running, with "watchdog-test" (its
-inner tick hangs 300 ms after a power-on boot). Fails unless
+"""The watchdog fires on the emulated board: softjoint_mps2_an386 in QEMU, free running, with "watchdog" (armed) and
+"watchdog-test" (its inner tick hangs 300 ms after a power-on boot). Fails unless
 
   - before the hang, the heartbeats come every 100 ms with reset_cause power_on,
   - the board then goes silent and the CMSDK watchdog resets it: its NMI reports the expiry on the console and the
@@ -69,7 +69,10 @@ def main():
     watchdog = proto.enum_value("ResetCause", "watchdog")
     idle = proto.enum_value("JointState", "idle")
     port = qemu_board.free_port()
-    qemu, _ = qemu_board.start(a.image, port, lockstep=False, output_path=a.out, extra_args=["watchdog-test"])
+    # sleep=off: while the guest sleeps its clock jumps to the next timer instead of following the host's, so a
+    # host that is slow to schedule QEMU cannot fire the watchdog (only the hung tick can).
+    qemu, _ = qemu_board.start(a.image, port, lockstep=False, output_path=a.out,
+                               extra_args=["watchdog", "watchdog-test"], icount="shift=0,sleep=off")
     failures = []
     before, after, valves_after = [], [], []
     deadline = time.time() + a.timeout

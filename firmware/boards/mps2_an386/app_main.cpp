@@ -11,12 +11,14 @@
 //     against the peer's delayed ACK costs ~40 ms per lockstep tick.
 //   On an SLCAN close ('C') the run's statistics are printed on the semihosting console; with the argument
 //     "exit-on-close" the emulation then ends with status 0.
-//   The watchdog (CMSDK APB watchdog, cmsdk_watchdog.hpp) runs in free-running mode, fw::app::kWatchdogTimeout_us
-//     after the last kick of an inner tick: its NMI half-way records the cause, its reset reboots the image, which
-//     boots disarmed and vented and reports reset_cause watchdog in every heartbeat. In lockstep mode the plant
-//     paces the ticks over a host socket, whose pauses are not the board's: the watchdog stays off.
-//   "watchdog-test" (free running only): the inner tick hangs at its kWatchdogTestHangTick-th tick after a
-//     power-on boot (not after the watchdog's reset), for tests/pil/watchdog_test.py.
+//   "watchdog" (free running only): the CMSDK APB watchdog (cmsdk_watchdog.hpp) resets the board
+//     fw::app::kWatchdogTimeout_us after the last kick of an inner tick: its NMI half-way records the cause, the
+//     image boots again disarmed and vented and reports reset_cause watchdog in every heartbeat. Not by default:
+//     while the guest sleeps, QEMU's -icount clock follows the host's, so a host that does not schedule QEMU for
+//     50 ms looks like a hung tick (run it with -icount shift=0,sleep=off to be immune). Lockstep never arms it
+//     (the plant paces the ticks over a host socket). The stm32f405 arms its IWDG always.
+//   "watchdog-test" (with "watchdog"): the inner tick hangs at its kWatchdogTestHangTick-th tick after a power-on
+//     boot (not after the watchdog's reset), for tests/pil/watchdog_test.py.
 //
 // Run it: qemu-system-arm -machine mps2-an386 -nographic -monitor none -icount shift=0
 //   -semihosting-config enable=on,target=native,arg=sj,arg=lockstep,arg=exit-on-close
@@ -124,7 +126,8 @@ int main() {
   g_lockstep = board::has_word(cmdline, "lockstep");
   const bool exit_on_close = board::has_word(cmdline, "exit-on-close");
   g_reset_cause = board::watchdog::take_reset_cause();
-  g_hang_test = !g_lockstep && board::has_word(cmdline, "watchdog-test") &&
+  const bool watchdog = !g_lockstep && board::has_word(cmdline, "watchdog");
+  g_hang_test = watchdog && board::has_word(cmdline, "watchdog-test") &&
                 g_reset_cause == protocol::ResetCause::kPowerOn;
 
   joint::ControllerConfig config;
@@ -154,7 +157,7 @@ int main() {
     board::systick().rvr = board::kSystemClockHz / 1000U - 1U;
     board::systick().cvr = 0U;
     board::systick().csr = 0x7U;  // processor clock, interrupt, enable
-    board::watchdog::start(fw::app::kWatchdogTimeout_us);
+    if (watchdog) board::watchdog::start(fw::app::kWatchdogTimeout_us);
   }
   for (;;) {
     g_link.poll(64);
