@@ -32,7 +32,8 @@ bool is_joint_message(MessageKind kind) {
 bool is_acknowledged_command(uint8_t command) {
   return command == proto::EmergencyStop::kCommand || command == proto::ArmRequest::kCommand ||
          command == proto::SetMode::kCommand || command == proto::Setpoint::kCommand ||
-         command == proto::DirectPressure::kCommand || command == proto::ParamRequest::kCommand;
+         command == proto::SetpointStiffness::kCommand || command == proto::DirectPressure::kCommand ||
+         command == proto::ParamRequest::kCommand;
 }
 
 bool is_plain_emergency_stop(const proto::CanFrame& f) {
@@ -93,6 +94,7 @@ const char* to_string(JointNodeSettingsStatus status) {
     case JointNodeSettingsStatus::kBadNodeId: return "node id outside 1..55";
     case JointNodeSettingsStatus::kBadTelemetryRate: return "telemetry rate above the parameter's limit";
     case JointNodeSettingsStatus::kBadHeartbeatPeriod: return "heartbeat period is 0";
+    case JointNodeSettingsStatus::kBadResetCause: return "reset cause is not a ResetCause";
   }
   return "unknown";
 }
@@ -105,6 +107,7 @@ JointNodeSettingsStatus validate(const JointNodeSettings& s) {
     return JointNodeSettingsStatus::kBadTelemetryRate;
   }
   if (s.heartbeat_period_us == 0) return JointNodeSettingsStatus::kBadHeartbeatPeriod;
+  if (static_cast<uint8_t>(s.reset_cause) >= proto::kResetCauseCount) return JointNodeSettingsStatus::kBadResetCause;
   return JointNodeSettingsStatus::kOk;
 }
 
@@ -359,6 +362,10 @@ void JointNode::after_tick(const TickOutputs& out, uint64_t now) {
     next_heartbeat_us_ = now;
     next_telemetry_us_ = now;
   }
+  if (restart_telemetry_) {
+    restart_telemetry_ = false;
+    next_telemetry_us_ = now;
+  }
   if (now >= next_heartbeat_us_) {
     queue_heartbeat();
     next_heartbeat_us_ += settings_.heartbeat_period_us;
@@ -405,6 +412,7 @@ void JointNode::queue_heartbeat() {
   m.heartbeat.mpc_budget_exhausted = s.mpc_budget_exhausted != budget_exhausted_at_heartbeat_;
   budget_exhausted_at_heartbeat_ = s.mpc_budget_exhausted;
   m.heartbeat.counter = heartbeat_counter_++;
+  m.heartbeat.reset_cause = settings_.reset_cause;
   overrun_since_heartbeat_ = false;
   queue(m);
 }
@@ -500,7 +508,7 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
   }
   if (id == pid::kTelemetryRateHz) {
     settings_.telemetry_rate_hz = static_cast<uint32_t>(value);
-    schedule_started_ = false;  // restart the schedule at the next tick
+    restart_telemetry_ = true;  // telemetry from the next tick at the new rate; the heartbeat keeps its period
     return proto::ParamStatus::kOk;
   }
 

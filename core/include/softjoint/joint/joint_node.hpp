@@ -36,13 +36,16 @@ struct JointNodeSettings {
   uint8_t firmware_minor = 1;
   uint8_t firmware_patch = 0;
   uint32_t firmware_build = 0;        // read-only parameter 50
+  // Why the board's processor last started (its reset flags, read at boot): every heartbeat carries it.
+  protocol::ResetCause reset_cause = protocol::ResetCause::kPowerOn;
 };
 
 enum class JointNodeSettingsStatus : uint8_t {
   kOk = 0,
   kBadNodeId,         // outside protocol::kNodeMin..kNodeMax
   kBadTelemetryRate,  // above 1000 Hz or above the parameter table's limit
-  kBadHeartbeatPeriod // 0
+  kBadHeartbeatPeriod, // 0
+  kBadResetCause,      // not a protocol::ResetCause
 };
 
 const char* to_string(JointNodeSettingsStatus status);
@@ -178,6 +181,7 @@ class JointNode {
   bool schedule_started_ = false;
   uint64_t next_heartbeat_us_ = 0;
   uint64_t next_telemetry_us_ = 0;
+  bool restart_telemetry_ = false;  // a telemetry rate set: the telemetry schedule starts again at the next tick
   uint8_t heartbeat_counter_ = 0;
   bool overrun_since_heartbeat_ = false;
   uint32_t budget_exhausted_at_heartbeat_ = 0;  // ControllerStatus::mpc_budget_exhausted when the last heartbeat went
