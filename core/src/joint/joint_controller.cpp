@@ -259,6 +259,17 @@ CommandStatus JointController::reset_faults(uint64_t now_us) {
   return s;
 }
 
+// The pressure loop of bladder i towards desired_[i]. At or above the pressure limit in force the valve may not
+// fill whatever the loop asks: the loop's own overshoot (a step of the desired pressure in baseline mode took a
+// bladder from the 138 kPa limit to 146 kPa in the soak) must not reach the supervisor's over-pressure trip.
+float JointController::pressure_loop(int i, float dt_s) {
+  const float measured = status_.pressure_kPa[i];
+  if (static_cast<double>(measured) >= config_.mpc_limits.pressure_max_kPa) {
+    return pid_[i].step_without_filling(desired_[i], measured, dt_s);
+  }
+  return pid_[i].step(desired_[i], measured, dt_s);
+}
+
 uint16_t JointController::still_active_faults() const {
   SupervisorInputs in;
   in.now_us = now_us_;
@@ -555,13 +566,13 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
   }
   switch (state_machine_.safe_action()) {
     case SafeAction::kNone:
-      for (int i = 0; i < 2; ++i) out.valve_command[i] = pid_[i].step(desired_[i], status_.pressure_kPa[i], dt_s);
+      for (int i = 0; i < 2; ++i) out.valve_command[i] = pressure_loop(i, dt_s);
       break;
     case SafeAction::kHoldPressures:
       running_ = false;
       for (int i = 0; i < 2; ++i) {
         desired_[i] = safe_desired_[i];
-        out.valve_command[i] = pid_[i].step(desired_[i], status_.pressure_kPa[i], dt_s);
+        out.valve_command[i] = pressure_loop(i, dt_s);
       }
       break;
     case SafeAction::kVent:

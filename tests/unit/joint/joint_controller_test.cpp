@@ -230,6 +230,31 @@ TEST_F(JointControllerTest, StreamsThatStopApartAreAllLatched) {
   EXPECT_EQ(controller_.arm(now_us_), CommandStatus::kRefusedFaultStillActive);
 }
 
+// At the pressure limit in force the valve may not fill, whatever the loop asks: here its integral, built up
+// while the bladder read 5 kPa low, would go on filling past the limit (the soak's baseline-mode overshoot).
+TEST_F(JointControllerTest, NoFillingAtThePressureLimit) {
+  arm_into(ControlMode::kDirectPressure);
+  const float limit = static_cast<float>(config_.mpc_limits.pressure_max_kPa);
+  ASSERT_EQ(controller_.set_direct_pressures(limit, limit, now_us_), CommandStatus::kAccepted);
+  auto hold = [&](float reading0_kPa, int ticks) {
+    for (int k = 0; k < ticks; ++k) {
+      now_us_ += 1000;
+      TickInputs in = plant_.sense(now_us_);
+      in.pressure_kPa[0] = reading0_kPa;
+      in.pressure_kPa[1] = limit - 30.0f;
+      tick(in);
+      ASSERT_EQ(controller_.status().state, JointState::kClosedLoop);
+    }
+  };
+  hold(limit - 5.0f, 300);
+  ASSERT_GT(last_.valve_command[0], 0.5f);  // the integral filling hard
+  hold(limit + 0.5f, 1);
+  EXPECT_LE(last_.valve_command[0], 0.0f) << "at the limit, with the integral still positive";
+  EXPECT_GT(last_.valve_command[1], 0.0f);  // the other bladder, far below its limit, fills
+  hold(limit - 0.5f, 1);
+  EXPECT_GT(last_.valve_command[0], 0.0f);  // below the limit the loop is itself again
+}
+
 TEST_F(JointControllerTest, OverPressureVentsInTheSameTick) {
   arm_into(ControlMode::kDirectPressure);
   controller_.set_direct_pressures(50.0f, 50.0f, now_us_);

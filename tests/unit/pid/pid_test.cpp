@@ -346,6 +346,26 @@ TEST(Pid, PressurePidKeepsItsParametersWhenGivenBadOnes) {
   EXPECT_FALSE(pid.state().has_previous);
 }
 
+// step_without_filling caps the command at 0 (valve closed) for that step, venting stays possible, and the
+// integral does not grow against the cap; a configured minimum above 0 still holds.
+TEST(Pid, StepWithoutFillingClosesTheValveAndFreezesTheIntegral) {
+  PressurePid<double> pid;
+  PidParams<double> p;
+  p.kp_per_kPa = 0.05;
+  p.ki_per_kPa_s = 0.5;
+  ASSERT_EQ(pid.configure(p), PidParamsStatus::kOk);
+  EXPECT_DOUBLE_EQ(pid.step(60.0, 50.0, kDt), 0.5 + 0.0);  // K_p * 10 kPa, the integral starts at 0
+  const double integral = pid.state().integral;
+  EXPECT_GT(integral, 0.0);
+  EXPECT_EQ(pid.step_without_filling(60.0, 50.0, kDt), 0.0);
+  EXPECT_EQ(pid.state().integral, integral);  // pushing past the cap: frozen
+  EXPECT_LT(pid.step_without_filling(40.0, 50.0, kDt), 0.0);  // venting is allowed
+  PidParams<double> always_open = p;
+  always_open.output_min = 0.2;
+  ASSERT_EQ(pid.configure(always_open), PidParamsStatus::kOk);
+  EXPECT_DOUBLE_EQ(pid.step_without_filling(60.0, 50.0, kDt), 0.2);
+}
+
 TEST(Pid, ChangingTheIntegralGainOnTheFlyDoesNotBumpTheCommand) {
   PidParams<double> p = loop_params();
   PressurePid<double> a, b;

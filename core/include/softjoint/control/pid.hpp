@@ -173,6 +173,14 @@ class PressurePid {
   Scalar step(Scalar setpoint_kPa, Scalar measured_kPa, Scalar dt_s, Scalar feedforward = Scalar(0)) {
     return pid_step(&state_, params_, setpoint_kPa, measured_kPa, dt_s, feedforward);
   }
+  // A step that may not fill: the bladder is at its pressure limit, so the command's upper limit is 0 (valve
+  // closed) for this step, and the conditional integration freezes the integral against it (no windup to
+  // release once the pressure is below the limit again). A configured output_min above 0 still holds.
+  Scalar step_without_filling(Scalar setpoint_kPa, Scalar measured_kPa, Scalar dt_s, Scalar feedforward = Scalar(0)) {
+    PidParams<Scalar> p = params_;
+    if (p.output_max > Scalar(0)) p.output_max = p.output_min > Scalar(0) ? p.output_min : Scalar(0);
+    return pid_step(&state_, p, setpoint_kPa, measured_kPa, dt_s, feedforward);
+  }
   void reset() { pid_reset(&state_); }
   void reset_to_output(Scalar output, Scalar setpoint_kPa, Scalar measured_kPa,
                        Scalar feedforward = Scalar(0)) {

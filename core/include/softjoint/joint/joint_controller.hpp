@@ -169,6 +169,7 @@ class JointController {
   MpcResult solve_baseline(const MpcRequest& request);
   void on_mode_entry();
   uint16_t still_active_faults() const;
+  float pressure_loop(int i, float dt_s);  // the valve command of bladder i (no filling at the pressure limit)
 
   ControllerConfig config_;
   bool configured_ = false;
