@@ -126,6 +126,24 @@ const std::vector<Field>& fields() {
       SJ_F("supervisor.command_timeout_s", supervisor.command_timeout_s, "s"),
       SJ_F("supervisor.max_sensor_age_s", supervisor.max_sensor_age_s, "s"),
       SJ_F("supervisor.over_pressure_kPa", supervisor.over_pressure_kPa, "kPa"),
+      // The plant monitor (core/include/softjoint/joint/plant_monitor.hpp).
+      SJ_F("monitor.response_command", supervisor.monitor.response_command, "1"),
+      SJ_F("monitor.response_settle_s", supervisor.monitor.response_settle_s, "s"),
+      SJ_F("monitor.response_window_s", supervisor.monitor.response_window_s, "s"),
+      SJ_F("monitor.response_min_change_kPa", supervisor.monitor.response_min_change_kPa, "kPa"),
+      SJ_F("monitor.response_vent_floor_kPa", supervisor.monitor.response_vent_floor_kPa, "kPa"),
+      SJ_F("monitor.max_still_rate_rad_per_s", supervisor.monitor.max_still_rate_rad_per_s, "rad/s"),
+      SJ_F("monitor.leak_window_s", supervisor.monitor.leak_window_s, "s"),
+      SJ_F("monitor.leak_command", supervisor.monitor.leak_command, "1"),
+      SJ_F("monitor.leak_max_change_kPa", supervisor.monitor.leak_max_change_kPa, "kPa"),
+      SJ_F("monitor.leak_still_rate_rad_per_s", supervisor.monitor.leak_still_rate_rad_per_s, "rad/s"),
+      SJ_I("monitor.frozen_samples", supervisor.monitor.frozen_samples, "samples"),
+      SJ_F("monitor.gyro_full_scale_rad_per_s", supervisor.monitor.gyro_full_scale_rad_per_s, "rad/s"),
+      SJ_F("monitor.accel_full_scale_m_per_s2", supervisor.monitor.accel_full_scale_m_per_s2, "m/s^2"),
+      SJ_F("monitor.bias_window_s", supervisor.monitor.bias_window_s, "s"),
+      SJ_F("monitor.gyro_bias_max_rad_per_s", supervisor.monitor.gyro_bias_max_rad_per_s, "rad/s"),
+      SJ_F("monitor.max_still_spread_rad_per_s", supervisor.monitor.max_still_spread_rad_per_s, "rad/s"),
+      SJ_F("monitor.accel_norm_tolerance_m_per_s2", supervisor.monitor.accel_norm_tolerance_m_per_s2, "m/s^2"),
   };
   return table;
 }
@@ -370,6 +388,9 @@ std::string describe_config_error(const joint::ControllerConfig& c, joint::Confi
                  static_cast<double>(L::kMaxSensorAge_s), "s"));
     first(breaks("supervisor.over_pressure_kPa", static_cast<double>(c.supervisor.over_pressure_kPa), 0.0, true,
                  static_cast<double>(L::kOverPressure_kPa), "kPa"));
+    if (why.empty() && joint::validate(c.supervisor.monitor) != joint::PlantMonitorParamsStatus::kOk) {
+      why = "a monitor.* threshold is outside its bounds (core/src/joint/plant_monitor.cpp, firmware_limits.hpp)";
+    }
   } else if (error == joint::ConfigError::kLimits) {
     first(breaks("mpc_limit.pressure_min_kPa", c.mpc_limits.pressure_min_kPa, 0.0, false, max_p, "kPa"));
     first(breaks("mpc_limit.pressure_max_kPa", c.mpc_limits.pressure_max_kPa, 0.0, false, max_p, "kPa"));

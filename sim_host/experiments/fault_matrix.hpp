@@ -15,6 +15,7 @@ namespace softjoint::experiments {
 struct FaultRow {
   std::string name;
   bool supervised = false;        // some supervisor check watches this fault (else it runs, reported undetected)
+  bool expect_detection = true;   // false: a disturbance, not a fault of the joint; it must not latch
   std::string detectable;         // what "detectable" means for it, or why nothing watches it
   bool detected = false;          // a fault latched after the injection
   std::optional<uint64_t> detectable_tick;
@@ -24,6 +25,7 @@ struct FaultRow {
   bool unsafe_after_latch = false;  // a valve command other than the safe one after the latch
   double peak_pressure_kPa = 0.0;   // plant truth, after the injection
   double peak_abs_theta_rad = 0.0;
+  double end_error_rad = 0.0;       // |angle - goal| at the end of the run (plant truth)
   bool log_complete = false;        // a row per tick, every frame given counted by the node
 };
 

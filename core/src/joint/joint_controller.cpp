@@ -21,6 +21,8 @@ using control::mpc::SolveStatus;
 
 // Faults that describe missing inputs; while disarmed they only keep the joint from arming.
 constexpr uint16_t kStaleFaults = kFaultCommandTimeout | kFaultPressureStale | kFaultImuStale;
+// The plant monitor's bits latch like the stale ones: once armed; disarmed they keep arm() refused.
+constexpr uint16_t kMonitorFaults = kFaultPressureResponse | kFaultLeak | kFaultSensorFrozen | kFaultGyroBias;
 
 bool limits_within_firmware(const ControllerConfig& c) {
   const auto& l = c.mpc_limits;
@@ -276,7 +278,7 @@ uint16_t JointController::still_active_faults() const {
   in.mpc_running = state_machine_.state() == JointState::kClosedLoop &&
                    state_machine_.mode() == ControlMode::kPositionStiffnessMpc;
   in.mpc_trouble = mpc_trouble_;
-  uint16_t faults = active_faults(config_.supervisor, in);
+  uint16_t faults = static_cast<uint16_t>(active_faults(config_.supervisor, in) | monitor_faults_);
   if (!configured_) faults |= kFaultInvalidParameters;
   if (clock_error_score_ > 0 || consecutive_jumps_ > 0) faults |= kFaultClock;
   return faults;
@@ -523,7 +525,21 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
     imu_received_ = true;
     last_imu_ = in.imu;
   }
-  if (configured_) update_filter(in);
+  if (configured_) {
+    update_filter(in);
+    PlantMonitorInputs m;
+    m.dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;
+    m.pressure_fresh = in.pressure_fresh;
+    m.pressure_kPa[0] = in.pressure_kPa[0];
+    m.pressure_kPa[1] = in.pressure_kPa[1];
+    m.imu_fresh = in.imu_fresh;
+    m.imu = in.imu;
+    m.lever_arm_m = config_.filter.lever_arm_m;
+    // The commands in force while these samples were taken: the previous tick's.
+    m.valve_command[0] = last_outputs_.valve_command[0];
+    m.valve_command[1] = last_outputs_.valve_command[1];
+    monitor_faults_ = plant_monitor_update(config_.supervisor.monitor, m, &monitor_);
+  }
   if (filter_initialized_) {
     status_.theta_rad = filter_.x(estimation::kJointTheta);
     status_.thetadot_rad_per_s = filter_.x(estimation::kJointThetaDot);
@@ -538,7 +554,8 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
   // kFaultClock is latched by refuse_tick() alone; here it only reports a recent refusal (arm and reset wait).
   const uint16_t supervised = static_cast<uint16_t>(active & ~kFaultClock);
   const bool latch_stale = state_machine_.armed() || state_machine_.state() == JointState::kFault;
-  const uint16_t to_latch = latch_stale ? supervised : static_cast<uint16_t>(supervised & ~kStaleFaults);
+  const uint16_t to_latch =
+      latch_stale ? supervised : static_cast<uint16_t>(supervised & ~(kStaleFaults | kMonitorFaults));
   if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(to_latch);
 
   const float dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;

@@ -31,6 +31,7 @@ SupervisorParamsStatus validate(const SupervisorParams& p) {
   if (!in_open_closed(p.over_pressure_kPa, FirmwareLimits::kOverPressure_kPa)) {
     return SupervisorParamsStatus::kOverPressureOutOfRange;
   }
+  if (validate(p.monitor) != PlantMonitorParamsStatus::kOk) return SupervisorParamsStatus::kMonitorInvalid;
   return SupervisorParamsStatus::kOk;
 }
 
@@ -41,6 +42,7 @@ const char* to_string(SupervisorParamsStatus status) {
     case SupervisorParamsStatus::kCommandTimeoutOutOfRange: return "command timeout outside (0, 2] s";
     case SupervisorParamsStatus::kSensorAgeOutOfRange: return "sensor age limit outside (0, 5] ms";
     case SupervisorParamsStatus::kOverPressureOutOfRange: return "over-pressure limit outside (0, 150] kPa";
+    case SupervisorParamsStatus::kMonitorInvalid: return "a plant-monitor threshold is non-finite or out of bounds";
   }
   return "unknown";
 }

@@ -199,6 +199,38 @@ TEST_F(JointControllerTest, StalePressureSamplesVentWithinTwoTicks) {
   EXPECT_EQ(controller_.reset_faults(now_us_), CommandStatus::kAccepted);
 }
 
+// A spool stuck closed: the loop drives bladder 0 hard towards 90 kPa and its pressure does not move. The plant
+// monitor's pressure-response bit latches and the valves vent in the very tick it is first reported, once
+// armed; the bit stays active (the evidence stands), so a reset is refused while the spool is still stuck.
+TEST_F(JointControllerTest, StuckValveLatchesThePressureResponseFaultAndVentsInTheSameTick) {
+  arm_into(ControlMode::kDirectPressure);
+  controller_.set_direct_pressures(50.0f, 50.0f, now_us_);
+  run(0.5);
+  ASSERT_EQ(controller_.status().latched_faults, 0);
+  ASSERT_EQ(controller_.set_direct_pressures(90.0f, 50.0f, now_us_), CommandStatus::kAccepted);
+  int latched_at = -1;
+  for (int k = 0; k < 500 && latched_at < 0; ++k) {
+    now_us_ += 1000;
+    TickInputs in = plant_.sense(now_us_);
+    in.pressure_kPa[0] += (k % 2 == 0) ? 0.05f : -0.05f;  // a real sensor's noise: the reading is not frozen
+    const TickOutputs out = tick(in);
+    if (controller_.status().latched_faults != 0) {
+      EXPECT_EQ(controller_.status().latched_faults, kFaultPressureResponse);
+      latched_at = k;
+      EXPECT_TRUE(venting(out));  // in the tick the bit first appears
+      EXPECT_EQ(controller_.status().state, JointState::kFault);
+    }
+    const float stuck[2] = {0.0f, out.valve_command[1]};
+    plant_.step(stuck, 1e-3);
+  }
+  const PlantMonitorParams& m = config_.supervisor.monitor;
+  ASSERT_GE(latched_at, 0);
+  // At least the settle time and one window, plus the ticks the PID needs to reach the hard command.
+  EXPECT_GE(latched_at + 1, static_cast<int>(std::lround((m.response_settle_s + m.response_window_s) * 1000.0f)));
+  EXPECT_LE(latched_at + 1, static_cast<int>(std::lround((m.response_settle_s + m.response_window_s) * 1000.0f)) + 5);
+  EXPECT_EQ(controller_.reset_faults(now_us_), CommandStatus::kRefusedFaultStillActive);
+}
+
 // A dead sensor node: the IMU stops two ticks before the pressures (its last frame came earlier). The IMU's fault
 // vents first, and the pressures' staleness is latched beside it in the fault state.
 TEST_F(JointControllerTest, StreamsThatStopApartAreAllLatched) {

@@ -37,6 +37,11 @@ TEST(ProtocolJointConsistency, FaultBitsAreTheHeartbeatErrorBits) {
   EXPECT_EQ(sp::error_bit::kMpcTrouble, uint32_t{sj::kFaultMpcTrouble});
   EXPECT_EQ(sp::error_bit::kEmergencyStop, uint32_t{sj::kFaultEmergencyStop});
   EXPECT_EQ(sp::error_bit::kInvalidParameters, uint32_t{sj::kFaultInvalidParameters});
+  EXPECT_EQ(sp::error_bit::kClock, uint32_t{sj::kFaultClock});
+  EXPECT_EQ(sp::error_bit::kPressureResponse, uint32_t{sj::kFaultPressureResponse});
+  EXPECT_EQ(sp::error_bit::kLeak, uint32_t{sj::kFaultLeak});
+  EXPECT_EQ(sp::error_bit::kSensorFrozen, uint32_t{sj::kFaultSensorFrozen});
+  EXPECT_EQ(sp::error_bit::kGyroBias, uint32_t{sj::kFaultGyroBias});
 }
 
 TEST(ProtocolJointConsistency, ParameterLimitsAreTheFirmwareLimits) {

@@ -20,6 +20,15 @@ struct FirmwareLimits {
   static constexpr float kMaxSensorAge_s = 0.005f;
   // IMU rate beyond which a gyro reading is implausible (the joint cannot turn this fast).
   static constexpr float kMaxGyro_rad_per_s = 35.0f;
+  // The plant monitor (plant_monitor.hpp) can be made more sensitive, never blind: no window longer than this,
+  static constexpr float kMaxMonitorWindow_s = 1.0f;
+  // no frozen-sensor run longer than this many samples,
+  static constexpr unsigned kMaxFrozenSamples = 200;
+  // no gyro bias bound above this (29 deg/s),
+  static constexpr float kMaxGyroBiasBound_rad_per_s = 0.5f;
+  // no pressure-response or leak threshold that a stuck spool or a 0.3 C leak would pass.
+  static constexpr float kMaxResponseChange_kPa = 5.0f;
+  static constexpr float kMaxLeakCommand = 0.3f;
 };
 
 }  // namespace softjoint::joint

@@ -199,6 +199,8 @@ class JointController {
   bool pressure_received_ = false;
   bool imu_received_ = false;
   estimation::ImuSample last_imu_;
+  PlantMonitorState monitor_;     // the plant-fault detectors' windows (plant_monitor.hpp)
+  uint16_t monitor_faults_ = 0;   // the bits they hold active after the last accepted tick
   uint32_t ticks_since_mpc_ = 0;
   // The split's bookkeeping. Warm-start resets are carried to the solver by the next request, so the inner tick
   // never touches a solver that may be in use.

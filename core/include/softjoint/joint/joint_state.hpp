@@ -41,6 +41,11 @@ enum FaultBit : uint16_t {
   kFaultEmergencyStop = 1u << 7,
   kFaultInvalidParameters = 1u << 8,
   kFaultClock = 1u << 9,  // tick times that step back or jump, persistently (JointController::run_tick)
+  // The plant monitor's detectors (plant_monitor.hpp).
+  kFaultPressureResponse = 1u << 10,  // a hard valve command does not move its pressure: stuck, burst, no supply
+  kFaultLeak = 1u << 11,              // a sustained valve command holds a pressure that should move: a leak
+  kFaultSensorFrozen = 1u << 12,      // a reading bit-identical for too many samples
+  kFaultGyroBias = 1u << 13,          // the gyro disagrees with the accelerometer at rest: a bias step
 };
 
 const char* to_string(JointState state);

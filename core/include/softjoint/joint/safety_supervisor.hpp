@@ -8,6 +8,7 @@
 
 #include "softjoint/estimation/imu_sample.hpp"
 #include "softjoint/joint/joint_state.hpp"
+#include "softjoint/joint/plant_monitor.hpp"
 
 namespace softjoint::joint {
 
@@ -15,6 +16,7 @@ struct SupervisorParams {
   float command_timeout_s = 0.5f;   // armed joint without an operator command for longer: fault
   float max_sensor_age_s = 0.003f;  // a pressure or IMU sample older than this is stale
   float over_pressure_kPa = 145.0f; // a measured bladder pressure above this: vent
+  PlantMonitorParams monitor;       // the plant-fault detectors (plant_monitor.hpp)
 };
 
 enum class SupervisorParamsStatus : uint8_t {
@@ -23,6 +25,7 @@ enum class SupervisorParamsStatus : uint8_t {
   kCommandTimeoutOutOfRange,  // must be in (0, FirmwareLimits::kMaxCommandTimeout_s]
   kSensorAgeOutOfRange,       // must be in (0, FirmwareLimits::kMaxSensorAge_s]
   kOverPressureOutOfRange,    // must be in (0, FirmwareLimits::kOverPressure_kPa]
+  kMonitorInvalid,            // a plant-monitor threshold non-finite or outside its bounds (plant_monitor.cpp)
 };
 
 SupervisorParamsStatus validate(const SupervisorParams& params);

@@ -100,6 +100,10 @@ inline constexpr uint32_t kMpcTrouble = uint32_t{1} << 6;
 inline constexpr uint32_t kEmergencyStop = uint32_t{1} << 7;
 inline constexpr uint32_t kInvalidParameters = uint32_t{1} << 8;
 inline constexpr uint32_t kClock = uint32_t{1} << 9;
+inline constexpr uint32_t kPressureResponse = uint32_t{1} << 10;
+inline constexpr uint32_t kLeak = uint32_t{1} << 11;
+inline constexpr uint32_t kSensorFrozen = uint32_t{1} << 12;
+inline constexpr uint32_t kGyroBias = uint32_t{1} << 13;
 }  // namespace
 
 enum class MessageKind : uint8_t {
