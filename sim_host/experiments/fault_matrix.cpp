@@ -284,9 +284,15 @@ bool run_case(const RunContext& ctx, const FaultCase& fc, FaultRow* row, std::st
     }
     const bool vented = out.valve_command[0] == -1.0f && out.valve_command[1] == -1.0f;
     if (st.state == JointState::kFault) {
-      if (!latched_at) latched_at = k;
+      if (!latched_at) {
+        latched_at = k;
+        row->first_faults = st.latched_faults;
+      }
       if (!vented && st.latched_faults != joint::kFaultMpcTrouble) row->unsafe_after_latch = true;
-      if (vented && after && !row->safe_tick) row->safe_tick = k;
+      if (vented && after && !row->safe_tick) {
+        row->safe_tick = k;
+        row->error_at_safe_rad = std::fabs(plant->truth().theta_rad - static_cast<double>(st.theta_goal_rad));
+      }
     }
     if (after) {
       const sim::PlantTruth truth = plant->truth();
@@ -372,10 +378,12 @@ bool run_faults(const RunContext& ctx, JsonObject* summary, std::string* error) 
         .number("detectable_at_s", tick_time_s(r.detectable_tick))
         .number("safe_at_s", tick_time_s(r.safe_tick))
         .number("ticks_from_injection_to_safe_state", from_injection)
+        .integer("first_fault_bits", r.first_faults)
         .integer("fault_bits", r.faults)
         .boolean("only_safe_commands_after_latch", !r.unsafe_after_latch)
         .number("peak_pressure_kPa", r.peak_pressure_kPa)
         .number("peak_abs_theta_deg", r.peak_abs_theta_rad * kRadToDeg)
+        .number("error_at_safe_state_deg", r.error_at_safe_rad * kRadToDeg)
         .number("end_error_deg", r.end_error_rad * kRadToDeg)
         .boolean("recovered", recovered)
         .boolean("log_complete", r.log_complete);

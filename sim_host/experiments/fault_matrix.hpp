@@ -21,10 +21,12 @@ struct FaultRow {
   std::optional<uint64_t> detectable_tick;
   std::optional<uint64_t> safe_tick;               // first tick latched with the valves vented
   std::optional<long long> ticks_to_safe_state;    // safe_tick - detectable_tick
-  uint16_t faults = 0;            // latched bits at the end
+  uint16_t first_faults = 0;      // the bits of the first latch (what detected it)
+  uint16_t faults = 0;            // latched bits at the end (a vented joint goes on latching what it sees)
   bool unsafe_after_latch = false;  // a valve command other than the safe one after the latch
   double peak_pressure_kPa = 0.0;   // plant truth, after the injection
   double peak_abs_theta_rad = 0.0;
+  double error_at_safe_rad = 0.0;   // |angle - goal| when the valves were made safe (how far it had gone)
   double end_error_rad = 0.0;       // |angle - goal| at the end of the run (plant truth)
   bool log_complete = false;        // a row per tick, every frame given counted by the node
 };

@@ -204,7 +204,7 @@ TEST(PlantMonitor, SteadyTurnAndTremorAreNotABias) {
   // An oscillation of a hold, inside the still gate (0.28 rad/s peak to peak): at 14 Hz (the MPC's limit
   // cycle before its input-rate weight, controller_tuned.ini) and at 4 Hz (the joint's own pole pair). At 4
   // Hz it is 0.13 rad of accelerometer angle; without the link acceleration put back the quarters' means read
-  // up to 0.28 rad/s of it as a rate.
+  // up to 0.28 rad/s of it as a rate over the 0.5 s window.
   for (int i = 0; i < 16; ++i) {
     Bench tremor;
     tremor.tremor_amp_rad_per_s = 0.14f;

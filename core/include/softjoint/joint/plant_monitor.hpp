@@ -55,14 +55,18 @@ struct PlantMonitorParams {
   // Gyro bias.
   // The accelerometer angle carries r thetaddot cos(theta) / g of link acceleration: a 4 Hz oscillation of
   // 0.14 rad/s inside the still gate is 0.13 rad of it, which the quarters' means alone read as up to
-  // 0.28 rad/s of rate (tests/unit/joint/plant_monitor_test.cpp). So each quarter's mean angle is corrected
-  // by the quarter's mean thetaddot, which the gyro measures free of its bias: the difference of its readings
-  // at the quarter's two ends, each a mean over bias_edge_s.
-  float bias_window_s = 0.5f;                  // s
-  float bias_edge_s = 0.005f;                  // s
-  float gyro_bias_max_rad_per_s = 0.25f;       // rad/s (14 deg/s; PLANT.md's MEMS bias: a few deg/s)
-  float max_still_spread_rad_per_s = 0.3f;     // rad/s, gyro max - min over the window: a steady rate
-  float accel_norm_tolerance_m_per_s2 = 1.0f;  // m/s^2
+  // 0.28 rad/s of rate over 0.5 s (tests/unit/joint/plant_monitor_test.cpp). So each quarter's mean angle is
+  // corrected by the quarter's mean thetaddot, which the gyro measures free of its bias: the difference of
+  // its readings at the quarter's two ends, each a mean over bias_edge_s. 0.5 s: in the paper's experiments
+  // the largest residual stays at 0.03 rad/s (0.25 s: 0.18 rad/s, too near the bound, for the matrix's bias
+  // step seen 0.45 s after it instead of 0.7 s).
+  float bias_window_s = 0.5f;               // s
+  float bias_edge_s = 0.005f;               // s
+  float gyro_bias_max_rad_per_s = 0.25f;    // rad/s (14 deg/s; PLANT.md's MEMS bias: a few deg/s)
+  float max_still_spread_rad_per_s = 0.3f;  // rad/s, gyro max - min over the window: a steady rate
+  // m/s^2; the link acceleration the correction puts back is allowed for, the rest (r thetadot^2, the
+  // linearisation) must stay small: 2 m/s^2 is thetaddot up to 6.7 rad/s^2.
+  float accel_norm_tolerance_m_per_s2 = 2.0f;
 };
 
 enum class PlantMonitorParamsStatus : uint8_t { kOk, kNonFinite, kOutOfRange };
