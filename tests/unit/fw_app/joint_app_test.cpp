@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <deque>
 #include <memory>
 
@@ -97,6 +98,15 @@ class JointAppTest : public ::testing::Test {
   void tick() {
     port_.now += 1000;
     app_.inner_tick();
+  }
+  // Bladders that answer their valves (100 kPa/s at full command), so the plant monitor sees healthy valves
+  // where a test drives the joint hard for long.
+  void tick_following_valves() {
+    for (int i = 0; i < 2; ++i) {
+      port_.sensors.pressure_kPa[i] =
+          std::fmin(130.0f, std::fmax(0.0f, port_.sensors.pressure_kPa[i] + 0.1f * port_.valve[i]));
+    }
+    tick();
   }
   template <typename M>
   bool sent(M* out) {
@@ -220,7 +230,7 @@ TEST_F(JointAppTest, AnExhaustedBudgetIsCountedAndFlaggedInTheHeartbeatWithoutAn
   goal.stiffness_pressure_kPa = 60.0f;
   port_.system_in.push_back(frame(goal));
   for (int i = 0; i < 60; ++i) {
-    tick();
+    tick_following_valves();
     app_.mpc_work();  // the MPC context runs between ticks: each solve ends before the next one is due
   }
   ASSERT_EQ(app_.node().controller().status().state, joint::JointState::kClosedLoop);
@@ -237,7 +247,7 @@ TEST_F(JointAppTest, AnExhaustedBudgetIsCountedAndFlaggedInTheHeartbeatWithoutAn
   }
   port_.system_out.clear();
   for (int i = 0; i < 100; ++i) {  // the next heartbeat
-    tick();
+    tick_following_valves();
     app_.mpc_work();
   }
   proto::Heartbeat hb;
@@ -249,7 +259,7 @@ TEST_F(JointAppTest, AnExhaustedBudgetIsCountedAndFlaggedInTheHeartbeatWithoutAn
   const uint32_t before = app_.stats().mpc_budget_exhausted;
   port_.system_out.clear();
   for (int i = 0; i < 100; ++i) {
-    tick();
+    tick_following_valves();
     app_.mpc_work();
   }
   ASSERT_TRUE(sent(&hb));
