@@ -46,11 +46,12 @@ class JointNodeTest : public ::testing::Test {
     ASSERT_EQ(node_.boot(config_, settings_), ConfigError::kOk);
   }
 
-  // Sensor frames of a joint at rest at theta = 0 with both bladders at 20 kPa.
+  // Sensor frames of a joint at rest at theta = 0, its bladders from 20 kPa answering their valves (100 kPa/s
+  // at full command), so that the plant monitor sees healthy valves.
   void send_sensors() {
     proto::PressureSample p;
-    p.pressure_0_kPa = 20.0f;
-    p.pressure_1_kPa = 20.0f;
+    p.pressure_0_kPa = bladder_kPa_[0];
+    p.pressure_1_kPa = bladder_kPa_[1];
     proto::ImuAccel a;
     a.accel_y_m_per_s2 = 9.80665f;
     proto::ImuGyro g;
@@ -64,6 +65,9 @@ class JointNodeTest : public ::testing::Test {
     now_us_ += 1000;
     send_sensors();
     const TickOutputs out = node_.tick(node_.take_tick_inputs(now_us_));
+    for (int i = 0; i < 2; ++i) {
+      bladder_kPa_[i] = std::fmin(130.0f, std::fmax(0.0f, bladder_kPa_[i] + 0.1f * out.valve_command[i]));
+    }
     drain();
     return out;
   }
@@ -116,6 +120,7 @@ class JointNodeTest : public ::testing::Test {
   JointController controller_;
   JointNode node_{&controller_};
   uint64_t now_us_ = 0;
+  float bladder_kPa_[2] = {20.0f, 20.0f};
   std::vector<proto::Message> sent_;
   std::vector<uint64_t> sent_at_us_;
 };
