@@ -3,7 +3,9 @@
 # (runs inside ./softjoint vcan --; nodes_test.sh runs the log checks after it). The operator is cansend.
 #   1. over-pressure: the plant's pressure sensor 0 drifts up 1000 kPa/s from plant time 3 s (sim_host/plant's
 #      fault injection, --fault) while the joint runs closed loop (lockstep paced to the wall clock): fault with
-#      the over-pressure bit, valves vent, clear_faults refused while the reading stays high.
+#      the over-pressure bit, or the pressure-response bit (0x400) that the drift trips first (the loop vents
+#      bladder 0 hard and its reading goes on rising; core/joint/plant_monitor), valves vent, clear_faults
+#      refused while the reading stays high.
 #   2. kill the plant node while the joint runs closed loop. In lockstep the plant's ticks are the controller's
 #      clock, so the controller runs with a tick watchdog (--tick-timeout): without ticks it goes on on its own
 #      clock, as a board's timer would. Stale pressure and IMU samples, fault with both stale bits, valves vent,
@@ -24,7 +26,7 @@ hb="$(wait_state 1 60)"; [ "$(state_of "$hb")" = 1 ] || fail "the joint did not 
 operator_alive
 cansend vcan0 023#0100000000000000; cansend vcan0 024#0100000000000000   # arm, hold pressures
 hb="$(wait_state 3 10)"; [ "$(state_of "$hb")" = 3 ] || fail "no closed loop before the over-pressure ('$hb')"
-hb="$(wait_state 4 60)"; expect_fault "$hb" 16 "over-pressure"; expect_vent "over-pressure"
+hb="$(wait_state 4 60)"; expect_fault "$hb" $((16 | 1024)) "over-pressure"; expect_vent "over-pressure"
 cansend vcan0 023#0200000000000000   # clear_faults: refused, the sensor still reads too high
 snooze 0.5
 hb="$(heartbeat)"; expect_fault "$hb" 16 "over-pressure, after clear_faults"
