@@ -5,11 +5,15 @@
 //   --schedule split     tick_inner() + solve_mpc_step() with the result applied at the next inner tick -- the
 //                        firmware's PendSV schedule in lockstep, where the MPC always finishes before the next
 //                        lockstep tick arrives (firmware/boards/mps2_an386/app_main.cpp)
+//   --set key=value      overrides a line of the parameter file (repeatable), e.g. mpc.work_budget=200000
+//   --mpc-work           prints the MPC's work units per solve (median, p99, max, budget ran out) to stderr: the
+//                        work meter's bound on the M4F instructions, to choose a budget without the 12 min PIL run
 // The firmware in QEMU and the split reference run the same code on the same inputs; they differ only by the
 // ARM and x86 floating point (libm, fused multiply-add), which is what the PIL tolerance has to cover.
 
 #include <cstdio>
 #include <cstdlib>
+#include <algorithm>
 #include <fstream>
 #include <memory>
 #include <string>
@@ -41,10 +45,12 @@ class SplitController final : public closed_loop::ControllerEndpoint {
     if (out.mpc_requested) {
       result_ = c_->solve_mpc_step(request);
       has_result_ = true;
+      if (request.mode == joint::ControlMode::kPositionStiffnessMpc) work.push_back(c_->mpc().solution().work);
     }
     return out;
   }
   joint::ControllerStatus status() const override { return c_->status(); }
+  std::vector<int> work;  // work units of each 4-state solve
 
  private:
   joint::JointController* c_;
@@ -58,6 +64,8 @@ int main(int argc, char** argv) {
   std::string scenario_name = "table1", mode = "mpc4", schedule = "split", out_json, exact_log;
   double duration_s = -1.0;
   int node = 1;
+  std::vector<std::string> overrides;
+  bool mpc_work = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     const bool has = i + 1 < argc;
@@ -67,10 +75,12 @@ int main(int argc, char** argv) {
     else if (a == "--duration" && has) duration_s = std::atof(argv[++i]);
     else if (a == "--json" && has) out_json = argv[++i];
     else if (a == "--exact-log" && has) exact_log = argv[++i];
+    else if (a == "--set" && has) overrides.emplace_back(argv[++i]);
+    else if (a == "--mpc-work") mpc_work = true;
     else {
       std::fprintf(stderr,
                    "usage: softjoint_pil_reference [--scenario table1] [--mode mpc4|mpc2] [--schedule split|combined]"
-                   " [--duration S] [--json FILE] [--exact-log FILE]\n");
+                   " [--duration S] [--json FILE] [--exact-log FILE] [--set key=value]... [--mpc-work]\n");
       return 2;
     }
   }
@@ -100,7 +110,7 @@ int main(int argc, char** argv) {
   joint::ControllerConfig config;
   std::string error;
   sim::PlantParams plant;
-  if (!closed_loop::load_controller_config(controller_file, {}, &config, &error) ||
+  if (!closed_loop::load_controller_config(controller_file, overrides, &config, &error) ||
       !closed_loop::make_plant_params(sc, sim::nominal_plant_params_path(), &plant, &error)) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
@@ -122,6 +132,13 @@ int main(int argc, char** argv) {
   if (!exact_log.empty() && !nodes::write_exact_log(log, exact_log, &error)) {
     std::fprintf(stderr, "%s\n", error.c_str());
     return 1;
+  }
+  if (mpc_work && !split.work.empty()) {
+    std::vector<int> w = split.work;
+    std::sort(w.begin(), w.end());
+    const auto at = [&w](double q) { return w[static_cast<size_t>(q * static_cast<double>(w.size() - 1))]; };
+    std::fprintf(stderr, "mpc_work solves %zu median %d p90 %d p99 %d max %d budget_exhausted %u\n", w.size(),
+                 at(0.5), at(0.9), at(0.99), w.back(), controller->status().mpc_budget_exhausted);
   }
   double first_step_s = closed_loop::first_step_time_s(closed_loop::table1_sequence());
   if (scenario_name == "steps_short") first_step_s = 2.0;

@@ -1046,6 +1046,14 @@ class MpcSolver {
   void set_max_iterations(int n) { core_.set_max_iterations(n); }
   int max_iterations() const { return core_.max_iterations(); }
   bool configured() const { return core_.configured(); }
+  // The last solve's result (what solve() returned).
+  const Solution& solution() const {
+    if constexpr (std::is_same_v<Scalar, Work>) {
+      return core_.solution();
+    } else {
+      return solution_;
+    }
+  }
 
  private:
   MpcSolverCore<Work, T> core_;
