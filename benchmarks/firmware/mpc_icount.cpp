@@ -12,6 +12,8 @@
 //   mpc.work_ratio_max      the largest ratio of measured instructions to the work units the solver charged,
 //                           over every solve above and the same solves without a budget (must stay below 1:
 //                           then the work budget bounds the instructions)
+//   mpc.work_ratio_max_large the same over the solves charged more than 150 k units (where the terms in the
+//                           active set's size dominate)
 //   mpc.budget_exhausted    scenario solves that ran out of the budget
 //   tick.instructions       one 1 kHz inner tick's estimation and pressure control: joint filter step + two PID
 //                           steps (averaged over 1000 ticks)
@@ -44,12 +46,14 @@ Mpc g_solver;  // static: it does not belong on the stack
 std::array<std::uint32_t, kSolves> g_counts;
 volatile float g_sink = 0.0f;
 double g_ratio_max = 0.0;
+double g_ratio_max_large = 0.0;  // over the solves charged more than 150 k units (the n-dependent terms)
 
 // Solves and counts; keeps the largest instructions / work ratio.
 std::uint64_t counted_solve(const model::StateVector<float>& x, const model::InputVector<float>& u,
                             const control::mpc::Reference<float, kHorizon>& ref, const Mpc::Solution** sol) {
   const std::uint64_t n = fw::icount::count([&] { *sol = &g_solver.solve(x, u, ref); });
   if ((*sol)->work > 0) g_ratio_max = std::max(g_ratio_max, static_cast<double>(n) / (*sol)->work);
+  if ((*sol)->work > 150000) g_ratio_max_large = std::max(g_ratio_max_large, static_cast<double>(n) / (*sol)->work);
   return n;
 }
 
@@ -176,6 +180,7 @@ int main() {
   out.value("mpc.random_max_instructions", random_max);
   out.value("mpc.random_budget_exhausted", static_cast<std::int64_t>(random_exhausted));
   out.value("mpc.work_ratio_max", g_ratio_max);
+  out.value("mpc.work_ratio_max_large", g_ratio_max_large);
 
   // The inner tick's estimation and pressure loops.
   estimation::JointFilterParams<float> filter_params;

@@ -454,54 +454,81 @@ class MpcSolverCore {
     }
   }
 
-  // The shifted set solved: Newton steps on the KKT system of the equality set E (saturated rows fixed at the
-  // penalty) from the shifted iterate, each followed by the check of the multipliers: the most negative one's
-  // row leaves, soft rows beyond the penalty saturate, until the set is dual feasible. One Newton step solves
-  // the set exactly (up to rounding) from any starting point, so a settled sample (the same set again, the
-  // empty set included) costs one pass. kOutOfBudget: the budget ended it (the next solve starts from there).
-  enum class SetResult { kRefined, kTrouble, kOutOfBudget };
+  // The shifted set solved: a Newton step on the KKT system of the equality set E (saturated rows fixed at the
+  // penalty) from the shifted iterate, then the check of the multipliers: the most negative one's row leaves, a
+  // soft row beyond the penalty saturates, one row at a time with the multipliers of the rest updated in O(n^2)
+  // (drop_row), until the set is dual feasible; then the primal follows by one more Newton step. One Newton step
+  // solves the set exactly (up to rounding) from any starting point, so a settled sample (the same set again,
+  // the empty set included) costs one pass. kOutOfBudget: the budget ended it (the next solve starts from there).
+  // kOutOfBudgetRefined: the same, after at least one Newton step (the iterate solves a set: it is a plan).
+  enum class SetResult { kRefined, kTrouble, kOutOfBudget, kOutOfBudgetRefined };
   SetResult solve_equality_set() {
     multiply_a(u_, &a_);
     if (!afford(work_refactor(n_active_) + work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
     charge(work_refactor(n_active_));
     refactor();
+    bool out_of_room = false;
     for (int guard = 0; guard <= kRows; ++guard) {
       if (!afford(work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
       refine(refine_passes_affordable(), true);
       if (!a_.allFinite()) return SetResult::kTrouble;
-      // The most negative multiplier's row leaves, then the rest are solved again (dropping every wrong-sign
-      // row at once was measured: cheaper per loop, but it loses rows that belong and costs more dual steps).
-      int worst = -1;
-      Scalar worst_value = Scalar(0);
-      bool saturated = false;
-      for (int r = 0; r < n_active_; ++r) {
-        const int i = active_[ix(r)];
-        const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
-        if (!std::isfinite(mu)) return SetResult::kTrouble;
-        if (mu < worst_value) {
-          worst_value = mu;
-          worst = r;
+      bool changed = false;
+      while (n_active_ > 0) {
+        // The most negative multiplier's row leaves (dropping every wrong-sign row at once was measured: it
+        // loses rows that belong and costs more dual steps); else the soft row furthest beyond the penalty
+        // saturates.
+        int worst = -1;
+        Scalar worst_value = Scalar(0);
+        int over = -1;
+        Scalar over_value = Scalar(0);
+        for (int r = 0; r < n_active_; ++r) {
+          const int i = active_[ix(r)];
+          const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
+          if (!std::isfinite(mu)) return SetResult::kTrouble;
+          if (mu < worst_value) {
+            worst_value = mu;
+            worst = r;
+          }
+          if (is_soft(i) && mu - penalty_scaled_ > over_value) {
+            over_value = mu - penalty_scaled_;
+            over = r;
+          }
         }
+        if (worst < 0 && over < 0) break;
+        // This drop and the Newton step of the smaller set must fit. Without room for the step the rows still
+        // leave while their drops fit: the next solve starts from the smaller set, so a set too large for one
+        // budget shrinks over a few solves instead of being shifted on unsolved for ever (measured: table1
+        // stuck with all 40 box rows active). The iterate then solves the set before these drops.
+        if (!afford(work_drop(n_active_) + work_refine_pass(n_active_ - 1))) out_of_room = true;
+        if (out_of_room && !afford(work_drop(n_active_))) break;
+        charge(work_drop(n_active_));
+        drop_row(worst >= 0 ? worst : over, worst < 0);
+        changed = true;
       }
-      if (worst >= 0) {
-        const int i = active_[ix(worst)];
-        role_[ix(i)] = kRoleFree;
-        y_(i) = Scalar(0);
-        remove_row(worst);
-        continue;
-      }
-      for (int r = n_active_ - 1; r >= 0; --r) {
-        const int i = active_[ix(r)];
-        if (is_soft(i) && Scalar(side_[ix(i)]) * y_(i) > penalty_scaled_) {
-          role_[ix(i)] = kRoleSaturated;
-          y_(i) = Scalar(side_[ix(i)]) * penalty_scaled_;
-          remove_row(r);
-          saturated = true;
-        }
-      }
-      if (!saturated) return SetResult::kRefined;
+      if (out_of_room) return SetResult::kOutOfBudgetRefined;
+      if (!changed) return SetResult::kRefined;
     }
     return SetResult::kTrouble;  // the guard ran out: cannot happen (each pass drops or saturates a row)
+  }
+
+  // Entry r of the equality set leaves it (saturate: its multiplier is fixed at the penalty, else at zero), and
+  // the multipliers of the rest move so that their rows stay on their bounds: with delta the change of the
+  // leaving multiplier mu_i, W~_E'E' dmu_E' = -delta W~_E'i (E' the set without it). The primal is not updated:
+  // the caller's next Newton step computes it from the multipliers.
+  void drop_row(int r, bool saturate) {
+    const int i = active_[ix(r)];
+    const signed char si = side_[ix(i)];
+    const Scalar fixed = saturate ? penalty_scaled_ : Scalar(0);
+    const Scalar delta = Scalar(si) * y_(i) - fixed;
+    role_[ix(i)] = saturate ? kRoleSaturated : kRoleFree;
+    y_(i) = Scalar(si) * fixed;
+    remove_row(r);
+    (void)forward_column(i, si);  // z = L^-1 W~_E'i (the Schur complement is not needed)
+    backward(&z_);
+    for (int k = 0; k < n_active_; ++k) {
+      const int j = active_[ix(k)];
+      y_(j) += Scalar(side_[ix(j)]) * delta * z_[ix(k)];
+    }
   }
 
   // Iterative refinement (Newton steps) of the KKT system of the current set (E active, saturated rows fixed)
@@ -779,8 +806,12 @@ class MpcSolverCore {
             compute_residuals();
             return SolveStatus::kSolved;
           }
-          // The incremental updates drift (visibly in float): refine the final set and look again. One pass
-          // was reserved by the last step (by the minimum budget before the first).
+          // The incremental updates drift (visibly in float): refine the final set and look again. Without
+          // room for a pass the solve ends with the unrefined iterate (the better of it and the previous plan).
+          if (!afford(work_refine_pass(n_active_))) {
+            budget_exhausted_ = true;
+            break;
+          }
           refine(refine_passes_affordable(), false);
           if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
           refined = true;
@@ -788,9 +819,10 @@ class MpcSolverCore {
         }
       }
       if (steps >= max_iterations_) break;
-      // The step, then a pick and one refinement pass of the set it leaves must fit; the rest of the final
-      // refinement only if there is room then (an exhausted solve does not refine: it finishes early).
-      if (!afford(work_step(n_active_) + kWorkPick + work_refine_pass(n_active_ + 1))) {
+      // The step and the pick after it must fit. No refinement is reserved: an iterate one step closer to the
+      // optimum is a better plan than an unrefined iterate one step further away (an exhausted solve does not
+      // refine: it finishes early).
+      if (!afford(work_step(n_active_) + kWorkPick)) {
         budget_exhausted_ = true;
         break;
       }
@@ -966,16 +998,22 @@ class MpcSolverCore {
   // multiplier; the O(n^2) triangular solves and Givens rotations are small at n <= 40), a refinement pass
   // ~15 k + 1.4 k n (two products with H^-1, the simulation and the adjoint). fw_mpc_icount prints the largest
   // ratio of measured instructions to charged units over all its solves; it must stay below 1, then the budget
-  // bounds the instructions.
+  // bounds the instructions. The O(n) parts of a step and a pass stop growing like n beyond n ~ 10:
+  // apply_dual_change switches from columns of H^-1 to one product with it (about 6.5 k) past kN / 2 columns
+  // (charged 8 k + 400 n and 9 k + 500 n there; fw_mpc_icount measured the largest ratio at 0.947 with these,
+  // 0.875 with the uncapped terms, which overcharged table1's large warm sets by up to 2x). A refactor does
+  // cost about n^3 (charging 3/4 n^3 measured a ratio of 1.12).
   static constexpr int kWorkPrepare = 5000;    // free response, bounds, the warm start's shift and A u
   static constexpr int kWorkPick = 2500;       // one pass over the kRows rows
   static constexpr int kWorkColdStart = 16000;  // q by simulation and adjoint, H^-1 q, A u
   static constexpr int kWorkPlan = 7000;       // projection + simulation + cost of one plan
   static constexpr int kWorkTail = 2 * kWorkPlan + 4000;  // residuals; finish_early: two plans costed
-  static constexpr int work_step(int n) { return 6000 + 1100 * n + 4 * n * n; }
-  static constexpr int work_refine_pass(int n) { return 20000 + 1400 * n + 2 * n * n; }
+  static constexpr int work_step(int n) { return 6000 + min_int(1100 * n, 8000 + 400 * n) + 4 * n * n; }
+  static constexpr int work_refine_pass(int n) { return 20000 + min_int(1400 * n, 9000 + 500 * n) + 2 * n * n; }
+  static constexpr int min_int(int a, int b) { return a < b ? a : b; }
   static constexpr int work_refine(int n) { return kRefinementPasses * work_refine_pass(n); }  // the most
   static constexpr int work_refactor(int n) { return 3000 + n * n * n + 40 * n * n; }
+  static constexpr int work_drop(int n) { return 2000 + 300 * n + 16 * n * n; }  // drop_row
   static_assert(kWorkPrepare + kWorkColdStart + work_refactor(0) + work_refine(0) + kWorkPick + kWorkTail <=
                     kMinimumWorkBudget,
                 "the smallest accepted budget must cover a solve of the empty set");

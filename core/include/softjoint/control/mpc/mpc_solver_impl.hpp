@@ -126,18 +126,21 @@ const typename MpcSolverCore<Scalar, T>::Solution& MpcSolverCore<Scalar, T>::sol
   SolveStatus status = SolveStatus::kSolved;
   bool refined = false;
   bool out_of_budget = false;
+  bool iterate_usable = true;
   if (has_warm_start_ && warm_start_enabled_) {
     shift_active_set();
     const SetResult r = solve_equality_set();
     refined = r == SetResult::kRefined;
-    out_of_budget = r == SetResult::kOutOfBudget;
+    out_of_budget = r == SetResult::kOutOfBudget || r == SetResult::kOutOfBudgetRefined;
+    iterate_usable = r != SetResult::kOutOfBudget;
     if (r == SetResult::kTrouble) status = SolveStatus::kNumericalTrouble;
   } else {
     charge(kWorkColdStart);
     start_cold();
   }
   if (out_of_budget) {
-    // The shifted set was not solved: its iterate is not a plan. The previous plan shifted is used.
+    // The shifted set was not solved: without a Newton step its iterate is not a plan (the previous plan
+    // shifted is used), after one it solves the set before the last drops (the better of the two is used).
     budget_exhausted_ = true;
     status = SolveStatus::kIterationCap;
   } else if (status != SolveStatus::kNumericalTrouble) {
@@ -151,7 +154,7 @@ const typename MpcSolverCore<Scalar, T>::Solution& MpcSolverCore<Scalar, T>::sol
   if (status == SolveStatus::kSolved) {
     finish(iterate_plan(), status);
   } else {
-    finish_early(!out_of_budget);
+    finish_early(iterate_usable);
   }
   charge(kWorkTail);
   has_warm_start_ = true;
