@@ -185,11 +185,10 @@ def main():
     else:
         failures.append("no PIL summary or reference")
     if stats:
-        # mpc_overruns_168MHz (a solve longer than the MPC period at 168 MHz, one instruction per cycle) is reported,
-        # not failed: the shipped controller runs without a work budget (controller_tuned.ini, issue 11 open), so its
-        # worst solves after a goal step do exceed the period on silicon. In QEMU's lockstep they cannot overrun.
-        print(f"mpc_overruns_168MHz {stats.get('mpc_overruns_168MHz', 0)} (reported)")
-        for key in ("mpc_overruns", "mpc_over_budget", "tick_overruns", "slcan_bad_lines",
+        # mpc_overruns_168MHz: a solve longer than the MPC period at 168 MHz (one instruction per cycle). In QEMU's
+        # lockstep a solve cannot overrun, so this count is what says the shipped controller (its work budget,
+        # controller_tuned.ini) keeps its period on silicon.
+        for key in ("mpc_overruns", "mpc_over_budget", "mpc_overruns_168MHz", "tick_overruns", "slcan_bad_lines",
                     "slcan_rx_dropped", "tx_dropped"):
             if stats.get(key, 0) != 0:
                 failures.append(f"firmware {key} = {stats[key]}")
