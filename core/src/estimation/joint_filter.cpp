@@ -53,65 +53,69 @@ Scalar model_accel(const JointFilterParams<Scalar>& p, const G7<Scalar>& g, Scal
 // their own variances; the leakage of a walk into theta and thetadot within one step is of order dt^2 smaller.
 // P = F P F' + Q for this filter's F, which is the identity but for the theta and thetadot rows (their columns
 // theta, thetadot, d, a_u) and a_u's decay: about a sixth of the dense 7 x 7 product's multiplications, which
-// is what keeps the 1 kHz tick within its budget on the Cortex-M4F.
+// is what keeps the 1 kHz tick within its budget on the Cortex-M4F. F is passed as those two rows and the
+// decay, Q as its nonzero entries (the theta/thetadot block and the diagonal): no 7 x 7 arrays are built and
+// cleared per tick, and the second product reads F P transposed in place.
+constexpr int kDense[4] = {kJointTheta, kJointThetaDot, kJointDisturbance, kJointUnmodelledAccel};
 template <typename Scalar>
-void propagate_joint(Scalar (&P)[kJointStates][kJointStates], const Scalar (&F)[kJointStates][kJointStates],
-                     const Scalar (&Q)[kJointStates][kJointStates]) {
-  constexpr int kDense[4] = {kJointTheta, kJointThetaDot, kJointDisturbance, kJointUnmodelledAccel};
-  const Scalar decay = F[kJointUnmodelledAccel][kJointUnmodelledAccel];
-  auto row_times = [&](int i, const Scalar (&M)[kJointStates][kJointStates], int j) {
-    Scalar acc = Scalar(0);
-    for (int k : kDense) acc += F[i][k] * M[k][j];
-    return acc;
-  };
+struct JointTransition {
+  Scalar rows[2][4];  // F's theta and thetadot rows at the columns kDense
+  Scalar decay;       // F(a_u, a_u)
+};
+template <typename Scalar>
+struct JointProcessNoise {
+  Scalar theta_thetadot;          // Q(theta, thetadot) = Q(thetadot, theta)
+  Scalar diagonal[kJointStates];  // Q(i, i)
+};
+
+template <typename Scalar>
+void propagate_joint(Scalar (&P)[kJointStates][kJointStates], const JointTransition<Scalar>& F,
+                     const JointProcessNoise<Scalar>& Q) {
   Scalar FP[kJointStates][kJointStates];
   for (int j = 0; j < kJointStates; ++j) {
     for (int i = 0; i < kJointStates; ++i) FP[i][j] = P[i][j];
-    FP[kJointUnmodelledAccel][j] = decay * P[kJointUnmodelledAccel][j];
-    FP[kJointTheta][j] = row_times(kJointTheta, P, j);
-    FP[kJointThetaDot][j] = row_times(kJointThetaDot, P, j);
+    FP[kJointUnmodelledAccel][j] = F.decay * P[kJointUnmodelledAccel][j];
+    for (int r = 0; r < 2; ++r) {
+      Scalar acc = Scalar(0);
+      for (int k = 0; k < 4; ++k) acc += F.rows[r][k] * P[kDense[k]][j];
+      FP[r][j] = acc;  // rows kJointTheta (0) and kJointThetaDot (1)
+    }
   }
   // (F P) F' = (F (F P)')' and F P F' is symmetric: the same row operation on (F P)' gives the result.
-  Scalar FPt[kJointStates][kJointStates];
-  for (int i = 0; i < kJointStates; ++i) {
-    for (int j = 0; j < kJointStates; ++j) FPt[i][j] = FP[j][i];
-  }
   for (int j = 0; j < kJointStates; ++j) {
-    for (int i = 0; i < kJointStates; ++i) P[i][j] = FPt[i][j];
-    P[kJointUnmodelledAccel][j] = decay * FPt[kJointUnmodelledAccel][j];
-    P[kJointTheta][j] = row_times(kJointTheta, FPt, j);
-    P[kJointThetaDot][j] = row_times(kJointThetaDot, FPt, j);
+    for (int i = 0; i < kJointStates; ++i) P[i][j] = FP[j][i];
+    P[kJointUnmodelledAccel][j] = F.decay * FP[j][kJointUnmodelledAccel];
+    for (int r = 0; r < 2; ++r) {
+      Scalar acc = Scalar(0);
+      for (int k = 0; k < 4; ++k) acc += F.rows[r][k] * FP[j][kDense[k]];
+      P[r][j] = acc;
+    }
   }
-  for (int i = 0; i < kJointStates; ++i) {
-    for (int j = 0; j < kJointStates; ++j) P[i][j] += Q[i][j];
-  }
+  for (int i = 0; i < kJointStates; ++i) P[i][i] += Q.diagonal[i];
+  P[kJointTheta][kJointThetaDot] += Q.theta_thetadot;
+  P[kJointThetaDot][kJointTheta] += Q.theta_thetadot;
   detail::symmetrize(P);
 }
 
 template <typename Scalar>
 void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
+  static_assert(kJointTheta == 0 && kJointThetaDot == 1, "propagate_joint stores the dense rows as rows 0, 1");
   const Scalar a0 = p.accel_from_theta_per_s2;
   const Scalar a1 = p.accel_from_thetadot_per_s;
   const Scalar ad = p.accel_from_disturbance_per_s2;
   const Scalar h2 = Scalar(0.5) * dt * dt;
   const Scalar G[2] = {h2, dt + a1 * h2};
   const Scalar decay = Scalar(1) - dt / p.unmodelled_accel_time_constant_s;
-  Scalar F[kJointStates][kJointStates] = {};
-  for (int i = 0; i < kJointStates; ++i) F[i][i] = Scalar(1);
-  F[kJointTheta][kJointTheta] = Scalar(1) + a0 * h2;
-  F[kJointTheta][kJointThetaDot] = dt + a1 * h2;
-  F[kJointTheta][kJointDisturbance] = ad * G[0];
-  F[kJointTheta][kJointUnmodelledAccel] = G[0];
-  F[kJointThetaDot][kJointTheta] = a0 * dt + a0 * a1 * h2;
-  F[kJointThetaDot][kJointThetaDot] = Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2;
-  F[kJointThetaDot][kJointDisturbance] = ad * G[1];
-  F[kJointThetaDot][kJointUnmodelledAccel] = G[1];
-  F[kJointUnmodelledAccel][kJointUnmodelledAccel] = decay;
+  // Columns theta, thetadot, d, a_u (kDense).
+  const JointTransition<Scalar> F{{{Scalar(1) + a0 * h2, dt + a1 * h2, ad * G[0], G[0]},
+                                   {a0 * dt + a0 * a1 * h2, Scalar(1) + a1 * dt + (a0 + a1 * a1) * h2, ad * G[1],
+                                    G[1]}},
+                                  decay};
   const Scalar theta = g.x[kJointTheta];
   const Scalar rate = g.x[kJointThetaDot];
   const Scalar forcing = drive + ad * g.x[kJointDisturbance] + g.x[kJointUnmodelledAccel];
-  g.x[kJointTheta] = F[0][0] * theta + F[0][1] * rate + G[0] * forcing;
-  g.x[kJointThetaDot] = F[1][0] * theta + F[1][1] * rate + G[1] * forcing;
+  g.x[kJointTheta] = F.rows[0][0] * theta + F.rows[0][1] * rate + G[0] * forcing;
+  g.x[kJointThetaDot] = F.rows[1][0] * theta + F.rows[1][1] * rate + G[1] * forcing;
   g.x[kJointUnmodelledAccel] *= decay;
 
   const Scalar qa =
@@ -121,15 +125,15 @@ void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar 
                                        : Scalar(0);
   const Scalar qu = p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s * p.unmodelled_accel_walk_rad_per_s2_per_sqrt_s;
   const Scalar qf = p.accel_bias_walk_m_per_s2_per_sqrt_s * p.accel_bias_walk_m_per_s2_per_sqrt_s;
-  Scalar Q[kJointStates][kJointStates] = {};
-  Q[kJointTheta][kJointTheta] =
+  JointProcessNoise<Scalar> Q;
+  Q.theta_thetadot = qa * h2;
+  Q.diagonal[kJointTheta] =
       qa * dt * dt * dt / Scalar(3) + p.angle_walk_rad_per_sqrt_s * p.angle_walk_rad_per_sqrt_s * dt;
-  Q[kJointTheta][kJointThetaDot] = Q[kJointThetaDot][kJointTheta] = qa * h2;
-  Q[kJointThetaDot][kJointThetaDot] = qa * dt;
-  Q[kJointBias][kJointBias] = qb * dt;
-  Q[kJointDisturbance][kJointDisturbance] = qd * dt;
-  Q[kJointUnmodelledAccel][kJointUnmodelledAccel] = qu * dt;
-  Q[kJointAccelBiasX][kJointAccelBiasX] = Q[kJointAccelBiasY][kJointAccelBiasY] = qf * dt;
+  Q.diagonal[kJointThetaDot] = qa * dt;
+  Q.diagonal[kJointBias] = qb * dt;
+  Q.diagonal[kJointDisturbance] = qd * dt;
+  Q.diagonal[kJointUnmodelledAccel] = qu * dt;
+  Q.diagonal[kJointAccelBiasX] = Q.diagonal[kJointAccelBiasY] = qf * dt;
   propagate_joint(g.P, F, Q);
 }
 
