@@ -143,6 +143,7 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);
   for (auto& pid : pid_) pid.configure(c.pid);
   config_ = c;
+  max_tick_gap_us_ = max_tick_gap_us(c.filter.gates.max_step_s);
   filter_params_ = filter;
   accel_row_ = row;
   // The plane's offset alpha_1 enters the filter's model like the disturbance does (theta_e = alpha_1 + ... + d).
@@ -464,8 +465,16 @@ TickOutputs JointController::tick_inner(const TickInputs& in, const MpcResult* a
 
 bool JointController::tick_time_acceptable(uint64_t now_us) const {
   if (now_us <= last_tick_us_) return false;
-  const double max_gap_us = static_cast<double>(config_.filter.gates.max_step_s) * 1e6;
-  return static_cast<double>(now_us - last_tick_us_) <= max_gap_us;
+  return now_us - last_tick_us_ <= max_tick_gap_us_;
+}
+
+// The times are whole microseconds, so gap <= max_step_s * 1e6 exactly when gap <= floor(max_step_s * 1e6):
+// computed once per configuration, the 1 kHz tick does no double arithmetic (emulated on the Cortex-M4F).
+uint64_t JointController::max_tick_gap_us(float max_step_s) {
+  const double v = static_cast<double>(max_step_s) * 1e6;
+  if (!(v >= 0.0)) return 0;  // NaN or negative: no gap (>= 1 us) is accepted
+  if (v >= 1.8e19) return std::numeric_limits<uint64_t>::max();
+  return static_cast<uint64_t>(v);
 }
 
 TickOutputs JointController::refuse_tick(uint64_t now_us) {

@@ -189,6 +189,8 @@ class JointController {
   // Timing, on the caller's clock.
   uint64_t now_us_ = 0;
   uint64_t last_tick_us_ = 0;
+  static uint64_t max_tick_gap_us(float max_step_s);
+  uint64_t max_tick_gap_us_ = max_tick_gap_us(ControllerConfig{}.filter.gates.max_step_s);  // of config_
   bool has_ticked_ = false;
   uint32_t clock_error_score_ = 0;  // +2 per tick refused for stepping back, -1 per accepted one; kFaultClock at 3
   uint32_t consecutive_jumps_ = 0;  // ticks in a row refused for a jump; kFaultClock at 10
