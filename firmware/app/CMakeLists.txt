@@ -4,6 +4,10 @@ add_library(softjoint_fw_app STATIC src/joint_app.cpp src/work_stats.cpp)
 target_include_directories(softjoint_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(softjoint_fw_app PUBLIC softjoint_core)
 softjoint_project_warnings(softjoint_fw_app)
+# The inner tick's frame handling (drain, decode, send) is part of the 1 kHz path: for speed, like core's.
+if(CMAKE_CROSSCOMPILING)
+  set_source_files_properties(src/joint_app.cpp PROPERTIES COMPILE_OPTIONS -O2)
+endif()
 
 # The configuration compiled in: the host controller node's default parameter file, converted through the host
 # loader's key table (gen_default_config.py), regenerated when either changes.

@@ -8,6 +8,8 @@ set_target_properties(softjoint_board_mps2_an386 PROPERTIES
   SOFTJOINT_LINKER_SCRIPTS "${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld;${PROJECT_SOURCE_DIR}/firmware/common/softjoint_cortex_m_sections.ld")
 softjoint_project_warnings(softjoint_board_mps2_an386)
 
+# The board's side of the inner tick (the SLCAN link and the UART) runs every tick: for speed, like core's.
+set_source_files_properties(mps2_port.cpp slcan_link.cpp PROPERTIES COMPILE_OPTIONS -O2)
 # The joint's firmware for QEMU (JointApp on an SLCAN link, SysTick inner tick, PendSV MPC); see app_main.cpp.
 softjoint_add_firmware_image(NAME softjoint_mps2_an386 BOARD mps2_an386
   SOURCES app_main.cpp mps2_port.cpp slcan_link.cpp
