@@ -176,9 +176,10 @@ TEST(MpcAccuracy, ClosedLoopTrackingMatchesTheExactSolver) {
   EXPECT_LT(not_solved32, mpc_test::scenario_samples(dt, seconds_per_step) / 10);
   // At the default budget the first solves after each goal step end early (they would need 20-25 dual steps
   // of 20-40 k instructions each): the price in tracking, measured on these 0.25 s steps (mostly transient),
-  // is an IAE 6.0 % above the exact solver (measured 1.0598; 1.0424 on the 2 s steps of `bench mpc`); bounded
-  // here so that it cannot grow unnoticed.
-  EXPECT_LE(iae_budget / iae_exact, 1.08);
+  // is an IAE 4.1 % above the exact solver (measured 1.0406; 1.0598 before the warm start's drops became
+  // O(n^2) multiplier updates and dual steps stopped reserving a refinement); bounded here so that it cannot
+  // grow unnoticed.
+  EXPECT_LE(iae_budget / iae_exact, 1.055);
   EXPECT_LT(not_solved_budget, mpc_test::scenario_samples(dt, seconds_per_step) / 4);
 }
 
