@@ -295,6 +295,64 @@ TEST(MpcBudget, EverySolveStaysWithinItsBudgetAndAnEarlyEndKeepsTheBestFeasibleP
   EXPECT_LT(used_previous, exhausted);
 }
 
+// A warm set too large to be solved and reduced within one budget must shrink, not be shifted on unsolved for
+// ever: with all 40 box rows active (a goal beyond reach) and then a goal on the other side (every multiplier
+// changes sign), table1 measured the joint held at its old plan for the rest of the run, every solve out of
+// budget. The identified model of controller_tuned.ini (unity pressure gain), its weights and rate limit, the
+// default budget, float32 throughout.
+TEST(MpcBudget, AWarmSetTooLargeForOneBudgetShrinksInsteadOfStalling) {
+  const double dt = 1.0 / 300.0;
+  model::JointParams jp;
+  jp.inertia_kg_m2 = 0.0743891156;
+  jp.damping_Nm_s_per_rad = 2.80295389;
+  jp.stiffness_Nm_per_rad = 33.6142178;
+  jp.alpha1_rad = 0.0;
+  jp.alpha2_rad_per_kPa = 0.00895468214;
+  jp.alpha3_rad_per_kPa = -0.00856224726;
+  jp.pressure_pole_per_s = 13.4954422;
+  jp.pressure_gain_per_s = 13.4954422;
+  model::DiscreteModel<double> m;
+  ASSERT_TRUE(model::discretize(model::continuous_model(jp, model::ModelStructure::kEquilibriumPlane), dt,
+                                model::Discretization::kTustin, &m));
+  const model::DiscreteModel<float> plant = m.cast<float>();
+  MpcWeights w;
+  w.input_rate_per_kPa2 = 0.05;
+  MpcLimits l;
+  l.pressure_step_max_kPa = 4.0;
+  MpcSolver<float, 20, float> solver;
+  ASSERT_EQ(solver.configure(m, w, l, MpcSettings{}), ConfigStatus::kOk);
+  const float p_max = static_cast<float>(l.pressure_max_kPa);
+  model::StateVector<float> x(0.0f, 0.0f, 68.95f, 68.95f);
+  model::InputVector<float> u(68.95f, 68.95f);
+  // Beyond reach (the box gives alpha_3 P_max = -1.18 rad): both inputs at their box along the whole horizon.
+  const auto beyond_left = constant_reference<float, 20>(-1.3f, 0.0f, p_max);
+  const auto beyond_right = constant_reference<float, 20>(1.3f, p_max, 0.0f);
+  bool box_set = false;
+  for (int k = 0; k < 300; ++k) {
+    const auto& sol = solver.solve(x, u, beyond_left);
+    u = sol.first_input;
+    x = plant.step(x, u);
+    box_set = sol.status == SolveStatus::kSolved && sol.inputs.row(0).maxCoeff() < 1e-3f &&
+              sol.inputs.row(1).minCoeff() > p_max - 1e-3f;
+  }
+  ASSERT_TRUE(box_set);  // the set this test is about
+  int exhausted = 0;
+  for (int k = 0; k < 10; ++k) {
+    const auto& sol = solver.solve(x, u, beyond_right);
+    EXPECT_LE(sol.work, kDefaultWorkBudget);
+    exhausted += sol.budget_exhausted;
+    u = sol.first_input;
+    x = plant.step(x, u);
+  }
+  std::printf("after the flip: %d of 10 solves out of budget, P_D %.2f %.2f kPa\n", exhausted,
+              static_cast<double>(u(0)), static_cast<double>(u(1)));
+  EXPECT_GT(exhausted, 0);  // the set is too large for one budget (else this test tests nothing)
+  // On its way at the rate limit (4 kPa per step) after at most two solves: measured 36.0 and 101.9 kPa; the
+  // stalled solver held 0 and 137.9.
+  EXPECT_GT(u(0), 30.0f);
+  EXPECT_LT(u(1), 108.0f);
+}
+
 // The defect of issue 11: when the final active set is empty (a settled sample), the float32 solver returned
 // u_free = -H^-1 q (or the shifted iterate) without its refinement from the true KKT residuals, off by
 // 0.056 kPa at the median. Settled samples of the paper's closed loop (the last samples of each 1 s step),

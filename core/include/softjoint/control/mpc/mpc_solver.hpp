@@ -467,7 +467,6 @@ class MpcSolverCore {
     if (!afford(work_refactor(n_active_) + work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
     charge(work_refactor(n_active_));
     refactor();
-    bool out_of_room = false;
     for (int guard = 0; guard <= kRows; ++guard) {
       if (!afford(work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
       refine(refine_passes_affordable(), true);
@@ -495,20 +494,44 @@ class MpcSolverCore {
           }
         }
         if (worst < 0 && over < 0) break;
-        // This drop and the Newton step of the smaller set must fit. Without room for the step the rows still
-        // leave while their drops fit: the next solve starts from the smaller set, so a set too large for one
-        // budget shrinks over a few solves instead of being shifted on unsolved for ever (measured: table1
-        // stuck with all 40 box rows active). The iterate then solves the set before these drops.
-        if (!afford(work_drop(n_active_) + work_refine_pass(n_active_ - 1))) out_of_room = true;
-        if (out_of_room && !afford(work_drop(n_active_))) break;
+        // This drop and the Newton step of the smaller set must fit. Without room for them, every row with a
+        // wrong-sign multiplier leaves at once (release_wrong_rows): the next solve starts from the smaller
+        // set, so a set too large for one budget shrinks instead of being shifted on unsolved for ever
+        // (measured: table1 held at its old plan with all 40 box rows active, every solve out of budget).
+        if (!afford(work_drop(n_active_) + work_refine_pass(n_active_ - 1))) {
+          release_wrong_rows();
+          return SetResult::kOutOfBudgetRefined;
+        }
         charge(work_drop(n_active_));
         drop_row(worst >= 0 ? worst : over, worst < 0);
         changed = true;
       }
-      if (out_of_room) return SetResult::kOutOfBudgetRefined;
       if (!changed) return SetResult::kRefined;
     }
     return SetResult::kTrouble;  // the guard ran out: cannot happen (each pass drops or saturates a row)
+  }
+
+  // Out of room in the warm start: every row of the set with a negative multiplier becomes free, every soft row
+  // beyond the penalty saturated, by their roles only (no factor update: the next solve re-factors its set from
+  // the roles; this solve ends with the iterate of the set before). Charged in the pick that no longer follows,
+  // which the budget always keeps (kWorkPick >= work_release(kN)).
+  void release_wrong_rows() {
+    charge(work_release(n_active_));
+    int kept = 0;
+    for (int r = 0; r < n_active_; ++r) {
+      const int i = active_[ix(r)];
+      const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
+      if (mu < Scalar(0)) {
+        role_[ix(i)] = kRoleFree;
+        y_(i) = Scalar(0);
+      } else if (is_soft(i) && mu > penalty_scaled_) {
+        role_[ix(i)] = kRoleSaturated;
+        y_(i) = Scalar(side_[ix(i)]) * penalty_scaled_;
+      } else {
+        active_[ix(kept++)] = i;
+      }
+    }
+    n_active_ = kept;  // the factor no longer matches: only a refactor may follow
   }
 
   // Entry r of the equality set leaves it (saturate: its multiplier is fixed at the penalty, else at zero), and
@@ -1014,6 +1037,8 @@ class MpcSolverCore {
   static constexpr int work_refine(int n) { return kRefinementPasses * work_refine_pass(n); }  // the most
   static constexpr int work_refactor(int n) { return 3000 + n * n * n + 40 * n * n; }
   static constexpr int work_drop(int n) { return 2000 + 300 * n + 16 * n * n; }  // drop_row
+  static constexpr int work_release(int n) { return 500 + 50 * n; }                 // release_wrong_rows
+  static_assert(work_release(kN) <= kWorkPick, "release_wrong_rows is charged in the pick's reserve");
   static_assert(kWorkPrepare + kWorkColdStart + work_refactor(0) + work_refine(0) + kWorkPick + kWorkTail <=
                     kMinimumWorkBudget,
                 "the smallest accepted budget must cover a solve of the empty set");
