@@ -312,8 +312,9 @@ TEST(MpcBudget, AWarmSetTooLargeForOneBudgetShrinksInsteadOfStalling) {
   jp.pressure_pole_per_s = 13.4954422;
   jp.pressure_gain_per_s = 13.4954422;
   model::DiscreteModel<double> m;
-  ASSERT_TRUE(model::discretize(model::continuous_model(jp, model::ModelStructure::kEquilibriumPlane), dt,
-                                model::Discretization::kTustin, &m));
+  ASSERT_EQ(model::discretize(model::continuous_model(jp, model::ModelStructure::kEquilibriumPlane), dt,
+                              model::Discretization::kTustin, &m),
+            model::DiscretizeStatus::kOk);
   const model::DiscreteModel<float> plant = m.cast<float>();
   MpcWeights w;
   w.input_rate_per_kPa2 = 0.05;
