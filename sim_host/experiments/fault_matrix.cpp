@@ -31,7 +31,7 @@ using joint::JointState;
 
 constexpr uint8_t kNode = 1;
 constexpr double kFaultAt_s = 0.8;   // the joint holds 20 deg in closed loop by then
-constexpr double kRunFor_s = 2.5;    // command timeout (0.5 s), the leak and bias windows fit after the injection
+constexpr double kRunFor_s = 4.0;    // command timeout (0.5 s), leak window, and the bias window once the joint is still (2.5 s)
 constexpr uint64_t kTicks = static_cast<uint64_t>(kRunFor_s * 1000.0 + 0.5);
 constexpr uint64_t kFaultTick = static_cast<uint64_t>(kFaultAt_s * 1000.0 + 0.5);
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
