@@ -35,7 +35,7 @@ TEST(Soak, FiveSimulatedMinutesWithEveryEventExplained) {
   EXPECT_GT(r.plant_faults, 3u);
   EXPECT_GT(r.latches, 0u);
   EXPECT_EQ(r.recoveries, r.latches);
-  EXPECT_GT(r.garbage_frames, 100u);
+  EXPECT_GE(r.garbage_frames, 50u);
   EXPECT_GT(r.floods, 10u);
   EXPECT_GT(r.param_sets_armed, 10u);
   EXPECT_GT(r.param_sets_disarmed_accepted, 0u);

@@ -18,6 +18,10 @@ void update_pressure(const PlantMonitorParams& p, float dt_s, float pressure_kPa
   const bool judged = direction != 0 && rate <= p.max_still_rate_rad_per_s &&
                       (direction > 0 || pressure_kPa > p.response_vent_floor_kPa);
   if (!judged || direction != s->direction) {
+    // A verdict stands only while the bladder is still judged: a vented joint (the safe state) at the vent
+    // floor is never judged again, and a verdict kept for ever refused every reset (the soak: 160 s at 1 kPa).
+    // Cleared, a fault that persists shows again at the next hard command and latches again.
+    if (!judged) s->response_fault = false;
     s->direction = judged ? direction : 0;
     s->hard_s = 0.0f;
     s->window_open = false;
@@ -41,15 +45,21 @@ void update_pressure(const PlantMonitorParams& p, float dt_s, float pressure_kPa
   // Leak: consecutive windows of the mean command.
   if (s->leak_s == 0.0f) {
     s->leak_start_kPa = pressure_kPa;
+    s->leak_min_kPa = s->leak_max_kPa = pressure_kPa;
     s->leak_command_sum_s = 0.0f;
     s->leak_rate_peak = 0.0f;
   }
+  s->leak_min_kPa = std::fmin(s->leak_min_kPa, pressure_kPa);
+  s->leak_max_kPa = std::fmax(s->leak_max_kPa, pressure_kPa);
   s->leak_s += dt_s;
   s->leak_command_sum_s += command * dt_s;
   s->leak_rate_peak = std::fmax(s->leak_rate_peak, rate);
   if (s->leak_s >= p.leak_window_s) {
     const float mean_command = s->leak_command_sum_s / s->leak_s;
-    const bool holds = std::fabs(pressure_kPa - s->leak_start_kPa) < p.leak_max_change_kPa;
+    // Held throughout, not only at both ends: a window that vented and then filled again (a mode change inside
+    // it, the soak's vent -> direct pressure at 73 kPa) ends where it began with a large mean command.
+    const bool holds = std::fabs(pressure_kPa - s->leak_start_kPa) < p.leak_max_change_kPa &&
+                       s->leak_max_kPa - s->leak_min_kPa < p.leak_max_change_kPa;
     const bool still = s->leak_rate_peak <= p.leak_still_rate_rad_per_s;
     const bool judged_leak =
         holds && still && (mean_command > 0.0f || pressure_kPa > p.response_vent_floor_kPa);

@@ -268,17 +268,21 @@ TEST_F(JointControllerTest, NoFillingAtThePressureLimit) {
   arm_into(ControlMode::kDirectPressure);
   const float limit = static_cast<float>(config_.mpc_limits.pressure_max_kPa);
   ASSERT_EQ(controller_.set_direct_pressures(limit, limit, now_us_), CommandStatus::kAccepted);
-  auto hold = [&](float reading0_kPa, int ticks) {
+  // The readings creep up 0.02 kPa a tick: a bladder that answers its valve (the plant monitor's pressure-response
+  // check sees a pressure that does not move under a hard command as a stuck valve).
+  int tick_count = 0;
+  auto hold = [&](float reading0_kPa, int ticks, bool creeping = false) {
     for (int k = 0; k < ticks; ++k) {
       now_us_ += 1000;
       TickInputs in = plant_.sense(now_us_);
-      in.pressure_kPa[0] = reading0_kPa;
-      in.pressure_kPa[1] = limit - 30.0f;
+      const float creep = 0.02f * static_cast<float>(tick_count++);
+      in.pressure_kPa[0] = reading0_kPa + (creeping ? creep : 0.0f);
+      in.pressure_kPa[1] = limit - 60.0f + creep;
       tick(in);
       ASSERT_EQ(controller_.status().state, JointState::kClosedLoop);
     }
   };
-  hold(limit - 5.0f, 300);
+  hold(limit - 11.0f, 300, true);           // 11 -> 5 kPa low
   ASSERT_GT(last_.valve_command[0], 0.5f);  // the integral filling hard
   hold(limit + 0.5f, 1);
   EXPECT_LE(last_.valve_command[0], 0.0f) << "at the limit, with the integral still positive";

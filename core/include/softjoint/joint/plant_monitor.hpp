@@ -95,6 +95,8 @@ struct PressureChannelState {
   float leak_s = 0.0f;
   float leak_command_sum_s = 0.0f;
   float leak_start_kPa = 0.0f;
+  float leak_min_kPa = 0.0f;  // the window's lowest and highest pressure
+  float leak_max_kPa = 0.0f;
   float leak_rate_peak = 0.0f;  // |gyro| peak in the leak window, rad/s
   bool leak_fault = false;
 };
