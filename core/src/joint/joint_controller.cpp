@@ -265,12 +265,18 @@ CommandStatus JointController::reset_faults(uint64_t now_us) {
 // The pressure loop of bladder i towards desired_[i]. At or above the pressure limit in force the valve may not
 // fill whatever the loop asks: the loop's own overshoot (a step of the desired pressure in baseline mode took a
 // bladder from the 138 kPa limit to 146 kPa in the soak) must not reach the supervisor's over-pressure trip.
+// Above the limit it also vents at least in proportion to the excess, fully at the trip: a fast move compresses
+// the opposing bladder with its valve closed (the one-hour soak: 145.05 kPa in baseline mode), and the loop's
+// own answer to a few kPa of error is too weak for that.
 float JointController::pressure_loop(int i, float dt_s) {
   const float measured = status_.pressure_kPa[i];
-  if (static_cast<double>(measured) >= config_.mpc_limits.pressure_max_kPa) {
-    return pid_[i].step_without_filling(desired_[i], measured, dt_s);
-  }
-  return pid_[i].step(desired_[i], measured, dt_s);
+  const double limit = config_.mpc_limits.pressure_max_kPa;
+  if (static_cast<double>(measured) < limit) return pid_[i].step(desired_[i], measured, dt_s);
+  const float command = pid_[i].step_without_filling(desired_[i], measured, dt_s);
+  const double span = static_cast<double>(config_.supervisor.over_pressure_kPa) - limit;
+  if (!(span > 0.0)) return -1.0f;  // no margin left: vent
+  const float ceiling = static_cast<float>(-std::fmin(1.0, (static_cast<double>(measured) - limit) / span));
+  return std::fmin(command, ceiling);
 }
 
 uint16_t JointController::still_active_faults() const {

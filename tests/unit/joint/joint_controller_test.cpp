@@ -286,6 +286,12 @@ TEST_F(JointControllerTest, NoFillingAtThePressureLimit) {
   ASSERT_GT(last_.valve_command[0], 0.5f);  // the integral filling hard
   hold(limit + 0.5f, 1);
   EXPECT_LE(last_.valve_command[0], 0.0f) << "at the limit, with the integral still positive";
+  // Above it, at least in proportion to the excess: halfway to the over-pressure trip, half open to vent.
+  const float trip = config_.supervisor.over_pressure_kPa;
+  hold(0.5f * (limit + trip), 1);
+  EXPECT_LE(last_.valve_command[0], -0.5f + 1e-5f);
+  hold(trip - 0.01f, 1);
+  EXPECT_LE(last_.valve_command[0], -0.99f);
   EXPECT_GT(last_.valve_command[1], 0.0f);  // the other bladder, far below its limit, fills
   hold(limit - 0.5f, 1);
   EXPECT_GT(last_.valve_command[0], 0.0f);  // below the limit the loop is itself again
