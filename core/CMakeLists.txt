@@ -17,7 +17,7 @@ if(CMAKE_CROSSCOMPILING)
   # so are the parts of the 1 kHz path that live elsewhere: the joint filter's step, the PID loops and the
   # supervisor (at -Os the filter's 7 x 7 loops stay rolled calls into its helpers).
   set_source_files_properties(src/joint/joint_controller.cpp src/estimation/joint_filter.cpp src/control/pid.cpp
-                              src/joint/safety_supervisor.cpp src/joint/joint_node.cpp src/protocol/messages.cpp
+                              src/joint/safety_supervisor.cpp src/joint/tick_clock.cpp src/joint/joint_node.cpp src/protocol/messages.cpp
                               src/protocol/slcan.cpp src/protocol/message_fields.cpp src/estimation/filter_common.cpp
                               src/estimation/model_coupling.cpp src/joint/joint_state_machine.cpp
                               PROPERTIES COMPILE_OPTIONS -O2)

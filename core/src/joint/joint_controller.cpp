@@ -145,7 +145,7 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);
   for (auto& pid : pid_) pid.configure(c.pid);
   config_ = c;
-  max_tick_gap_us_ = max_tick_gap_us(c.filter.gates.max_step_s);
+  clock_.set_max_step(c.filter.gates.max_step_s);
   filter_params_ = filter;
   accel_row_ = row;
   // The plane's offset alpha_1 enters the filter's model like the disturbance does (theta_e = alpha_1 + ... + d).
@@ -162,26 +162,26 @@ ConfigError JointController::configure(const ControllerConfig& c) {
 
 void JointController::revalidate_setpoints(const ControllerConfig& c) {
   const control::StiffnessLimits& s = c.stiffness_limits;
-  if (!within(stiffness_pressure_kPa_, s.stiffness_pressure_min_kPa, s.stiffness_pressure_max_kPa)) {
-    stiffness_pressure_kPa_ = float_within(s.stiffness_pressure_min_kPa, s.stiffness_pressure_min_kPa,
+  if (!within(refs_.stiffness_pressure_kPa, s.stiffness_pressure_min_kPa, s.stiffness_pressure_max_kPa)) {
+    refs_.stiffness_pressure_kPa = float_within(s.stiffness_pressure_min_kPa, s.stiffness_pressure_min_kPa,
                                            s.stiffness_pressure_max_kPa);
   }
   const control::mpc::MpcLimits& l = c.mpc_limits;
-  if (!within(theta_goal_rad_, l.theta_min_rad, l.theta_max_rad)) {
-    theta_goal_rad_ = float_within(0.0, l.theta_min_rad, l.theta_max_rad);
+  if (!within(refs_.theta_goal_rad, l.theta_min_rad, l.theta_max_rad)) {
+    refs_.theta_goal_rad = float_within(0.0, l.theta_min_rad, l.theta_max_rad);
   }
   for (int i = 0; i < 2; ++i) {
-    if (!within(direct_pressure_kPa_[i], l.pressure_min_kPa, l.pressure_max_kPa)) {
-      direct_pressure_kPa_[i] = float_within(l.pressure_min_kPa, l.pressure_min_kPa, l.pressure_max_kPa);
+    if (!within(refs_.direct_pressure_kPa[i], l.pressure_min_kPa, l.pressure_max_kPa)) {
+      refs_.direct_pressure_kPa[i] = float_within(l.pressure_min_kPa, l.pressure_min_kPa, l.pressure_max_kPa);
     }
-    safe_desired_[i] = float_within(static_cast<double>(safe_desired_[i]), l.pressure_min_kPa, l.pressure_max_kPa);
+    runner_.safe_desired_kPa[i] =
+        float_within(static_cast<double>(runner_.safe_desired_kPa[i]), l.pressure_min_kPa, l.pressure_max_kPa);
   }
-  status_.theta_goal_rad = theta_goal_rad_;
-  status_.stiffness_pressure_kPa = stiffness_pressure_kPa_;
 }
 
 CommandStatus JointController::arm(uint64_t now_us) {
-  if (state_machine_.state() == JointState::kIdle && (status_.latched_faults != 0 || still_active_faults() != 0)) {
+  if (state_machine_.state() == JointState::kIdle &&
+      (state_machine_.latched_faults() != 0 || still_active_faults() != 0)) {
     return CommandStatus::kRefusedFaultStillActive;
   }
   const bool from_idle = state_machine_.state() == JointState::kIdle;
@@ -196,14 +196,12 @@ CommandStatus JointController::arm(uint64_t now_us) {
 void JointController::hold_where_it_is() {
   const auto& l = config_.mpc_limits;
   const auto& st = config_.stiffness_limits;
-  theta_goal_rad_ = clamped(status_.theta_rad, l.theta_min_rad, l.theta_max_rad);
-  const float mean_kPa = 0.5f * (status_.pressure_kPa[0] + status_.pressure_kPa[1]);
-  stiffness_pressure_kPa_ = clamped(mean_kPa, st.stiffness_pressure_min_kPa, st.stiffness_pressure_max_kPa);
+  refs_.theta_goal_rad = clamped(estimate().theta_rad, l.theta_min_rad, l.theta_max_rad);
+  const float mean_kPa = 0.5f * (sensors_.pressure_kPa[0] + sensors_.pressure_kPa[1]);
+  refs_.stiffness_pressure_kPa = clamped(mean_kPa, st.stiffness_pressure_min_kPa, st.stiffness_pressure_max_kPa);
   for (int i = 0; i < 2; ++i) {
-    direct_pressure_kPa_[i] = clamped(status_.pressure_kPa[i], l.pressure_min_kPa, l.pressure_max_kPa);
+    refs_.direct_pressure_kPa[i] = clamped(sensors_.pressure_kPa[i], l.pressure_min_kPa, l.pressure_max_kPa);
   }
-  status_.theta_goal_rad = theta_goal_rad_;
-  status_.stiffness_pressure_kPa = stiffness_pressure_kPa_;
 }
 
 CommandStatus JointController::disarm(uint64_t now_us) {
@@ -224,8 +222,8 @@ CommandStatus JointController::set_setpoint(float theta_goal_rad, float stiffnes
               config_.stiffness_limits.stiffness_pressure_max_kPa)) {
     return CommandStatus::kRefusedOutOfRange;
   }
-  theta_goal_rad_ = theta_goal_rad;
-  stiffness_pressure_kPa_ = stiffness_pressure_kPa;
+  refs_.theta_goal_rad = theta_goal_rad;
+  refs_.stiffness_pressure_kPa = stiffness_pressure_kPa;
   last_command_us_ = now_us;
   return CommandStatus::kAccepted;
 }
@@ -245,8 +243,8 @@ CommandStatus JointController::set_direct_pressures(float p_d0_kPa, float p_d1_k
   const double lo = config_.mpc_limits.pressure_min_kPa;
   const double hi = config_.mpc_limits.pressure_max_kPa;
   if (!within(p_d0_kPa, lo, hi) || !within(p_d1_kPa, lo, hi)) return CommandStatus::kRefusedOutOfRange;
-  direct_pressure_kPa_[0] = p_d0_kPa;
-  direct_pressure_kPa_[1] = p_d1_kPa;
+  refs_.direct_pressure_kPa[0] = p_d0_kPa;
+  refs_.direct_pressure_kPa[1] = p_d1_kPa;
   last_command_us_ = now_us;
   return CommandStatus::kAccepted;
 }
@@ -255,24 +253,25 @@ void JointController::emergency_stop() { state_machine_.emergency_stop(); }
 
 CommandStatus JointController::reset_faults(uint64_t now_us) {
   last_command_us_ = now_us;
-  mpc_trouble_ = false;
+  runner_.solver_failed = false;
   const CommandStatus s = state_machine_.reset_faults(
       static_cast<uint16_t>(still_active_faults() & ~(kFaultCommandTimeout | kFaultMpcTrouble)));
-  if (s == CommandStatus::kAccepted) reset_mpc_pending_ = true;
+  if (s == CommandStatus::kAccepted) runner_.reset_mpc_pending = true;
   return s;
 }
 
-// The pressure loop of bladder i towards desired_[i]. At or above the pressure limit in force the valve may not
-// fill whatever the loop asks: the loop's own overshoot (a step of the desired pressure in baseline mode took a
+// The pressure loop of bladder i towards its desired pressure. At or above the pressure limit in force the valve
+// may not fill whatever the loop asks: the loop's own overshoot (a step of the desired pressure in baseline mode took a
 // bladder from the 138 kPa limit to 146 kPa in the soak) must not reach the supervisor's over-pressure trip.
 // Above the limit it also vents at least in proportion to the excess, fully at the trip: a fast move compresses
 // the opposing bladder with its valve closed (the one-hour soak: 145.05 kPa in baseline mode), and the loop's
 // own answer to a few kPa of error is too weak for that.
 float JointController::pressure_loop(int i, float dt_s) {
-  const float measured = status_.pressure_kPa[i];
+  const float measured = sensors_.pressure_kPa[i];
+  const float desired = runner_.desired_kPa[i];
   const double limit = config_.mpc_limits.pressure_max_kPa;
-  if (static_cast<double>(measured) < limit) return pid_[i].step(desired_[i], measured, dt_s);
-  const float command = pid_[i].step_without_filling(desired_[i], measured, dt_s);
+  if (static_cast<double>(measured) < limit) return pid_[i].step(desired, measured, dt_s);
+  const float command = pid_[i].step_without_filling(desired, measured, dt_s);
   const double span = static_cast<double>(config_.supervisor.over_pressure_kPa) - limit;
   if (!(span > 0.0)) return -1.0f;  // no margin left: vent
   const float ceiling = static_cast<float>(-std::fmin(1.0, (static_cast<double>(measured) - limit) / span));
@@ -280,35 +279,71 @@ float JointController::pressure_loop(int i, float dt_s) {
 }
 
 uint16_t JointController::still_active_faults() const {
+  const Estimate e = estimate();
   SupervisorInputs in;
-  in.now_us = now_us_;
+  in.now_us = clock_.now_us();
   in.last_command_us = last_command_us_;
-  in.last_pressure_us = last_pressure_us_;
-  in.last_imu_us = last_imu_us_;
-  in.pressure_received = pressure_received_;
-  in.imu_received = imu_received_;
-  in.pressure_kPa[0] = status_.pressure_kPa[0];
-  in.pressure_kPa[1] = status_.pressure_kPa[1];
-  in.imu = last_imu_;
-  in.theta_estimate_rad = status_.theta_rad;
-  in.thetadot_estimate_rad_per_s = status_.thetadot_rad_per_s;
+  in.last_pressure_us = sensors_.last_pressure_us;
+  in.last_imu_us = sensors_.last_imu_us;
+  in.pressure_received = sensors_.pressure_received;
+  in.imu_received = sensors_.imu_received;
+  in.pressure_kPa[0] = sensors_.pressure_kPa[0];
+  in.pressure_kPa[1] = sensors_.pressure_kPa[1];
+  in.imu = sensors_.imu;
+  in.theta_estimate_rad = e.theta_rad;
+  in.thetadot_estimate_rad_per_s = e.thetadot_rad_per_s;
   in.armed = state_machine_.armed();
   in.mpc_running = state_machine_.state() == JointState::kClosedLoop &&
                    state_machine_.mode() == ControlMode::kPositionStiffnessMpc;
-  in.mpc_trouble = mpc_trouble_;
+  in.mpc_trouble = runner_.solver_failed;
   uint16_t faults = static_cast<uint16_t>(active_faults(config_.supervisor, in) | monitor_faults_);
   if (!configured_) faults |= kFaultInvalidParameters;
-  if (clock_error_score_ > 0 || consecutive_jumps_ > 0) faults |= kFaultClock;
+  if (clock_.recently_refused()) faults |= kFaultClock;
   return faults;
 }
 
-void JointController::update_filter(const TickInputs& in) {
-  const float dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;
+JointController::Estimate JointController::estimate() const {
+  Estimate e;
+  if (filter_initialized_) {
+    e.theta_rad = filter_.x(estimation::kJointTheta);
+    e.thetadot_rad_per_s = filter_.x(estimation::kJointThetaDot);
+    e.gyro_bias_rad_per_s = filter_.x(estimation::kJointBias);
+    e.disturbance_rad = filter_.x(estimation::kJointDisturbance);
+  }
+  return e;
+}
+
+ControllerStatus JointController::status() const {
+  ControllerStatus s;
+  s.state = state_machine_.state();
+  s.mode = state_machine_.mode();
+  s.latched_faults = state_machine_.latched_faults();
+  const Estimate e = estimate();
+  s.theta_rad = e.theta_rad;
+  s.thetadot_rad_per_s = e.thetadot_rad_per_s;
+  s.gyro_bias_rad_per_s = e.gyro_bias_rad_per_s;
+  s.disturbance_rad = e.disturbance_rad;
+  s.pressure_kPa[0] = sensors_.pressure_kPa[0];
+  s.pressure_kPa[1] = sensors_.pressure_kPa[1];
+  s.desired_pressure_kPa[0] = runner_.desired_kPa[0];
+  s.desired_pressure_kPa[1] = runner_.desired_kPa[1];
+  s.theta_goal_rad = refs_.theta_goal_rad;
+  s.stiffness_pressure_kPa = refs_.stiffness_pressure_kPa;
+  s.mpc_status = runner_.last_status;
+  s.mpc_iterations = runner_.last_iterations;
+  s.mpc_solves = runner_.solves;
+  s.refused_ticks = clock_.refused_ticks();
+  s.mpc_budget_exhausted = runner_.budget_exhausted;
+  return s;
+}
+
+void JointController::update_filter(const TickInputs& in, float dt_s) {
   // While the loops do not track P_D, the model's pressure torque is taken as zero (P_D = P).
   const bool tracking = state_machine_.safe_action() != SafeAction::kVent;
-  const float pd0 = tracking ? desired_[0] : status_.pressure_kPa[0];
-  const float pd1 = tracking ? desired_[1] : status_.pressure_kPa[1];
-  const float drive = accel_row_.drive_rad_per_s2(status_.pressure_kPa[0], status_.pressure_kPa[1], pd0, pd1) +
+  const float p0 = sensors_.pressure_kPa[0], p1 = sensors_.pressure_kPa[1];
+  const float pd0 = tracking ? runner_.desired_kPa[0] : p0;
+  const float pd1 = tracking ? runner_.desired_kPa[1] : p1;
+  const float drive = accel_row_.drive_rad_per_s2(p0, p1, pd0, pd1) +
                       accel_offset_rad_per_s2_;
   if (in.imu_fresh) {
     if (!filter_initialized_) {
@@ -330,46 +365,47 @@ void JointController::update_filter(const TickInputs& in) {
 
 void JointController::enter_safe_state() {
   for (auto& pid : pid_) pid.reset();
-  reset_mpc_pending_ = true;
-  running_ = false;
+  runner_.reset_mpc_pending = true;
+  runner_.running = false;
 }
 
 void JointController::on_mode_entry() {
-  running_mode_ = state_machine_.mode();
-  running_ = true;
+  runner_.mode = state_machine_.mode();
+  runner_.running = true;
   for (int i = 0; i < 2; ++i) {
-    const float p = status_.pressure_kPa[i];
+    const float p = sensors_.pressure_kPa[i];
     const float lo = static_cast<float>(config_.mpc_limits.pressure_min_kPa);
     const float hi = static_cast<float>(config_.mpc_limits.pressure_max_kPa);
     // Every mode starts from the pressures the bladders hold now, so nothing jumps.
-    desired_[i] = p < lo ? lo : (p > hi ? hi : p);
+    runner_.desired_kPa[i] = p < lo ? lo : (p > hi ? hi : p);
     pid_[i].reset();
   }
-  reset_mpc_pending_ = true;
-  reset_baseline_pending_ = true;
-  ++mpc_epoch_;  // a solve still running for the previous mode is dropped when it arrives
-  baseline_input_rad_ = status_.theta_rad;  // the angle the joint holds now
-  ticks_since_mpc_ = static_cast<uint32_t>(config_.mpc_period_ticks);  // solve in the first tick
+  runner_.reset_mpc_pending = true;
+  runner_.reset_baseline_pending = true;
+  ++runner_.epoch;  // a solve still running for the previous mode is dropped when it arrives
+  runner_.baseline_input_rad = estimate().theta_rad;  // the angle the joint holds now
+  runner_.ticks_since_mpc = static_cast<uint32_t>(config_.mpc_period_ticks);  // solve in the first tick
 }
 
 MpcRequest JointController::make_mpc_request() {
+  const Estimate e = estimate();
   MpcRequest r;
-  r.sequence = ++mpc_sequence_;
-  r.epoch = mpc_epoch_;
-  r.mode = running_mode_;
-  r.reset_mpc_warm_start = reset_mpc_pending_;
-  r.reset_baseline_warm_start = reset_baseline_pending_;
-  reset_mpc_pending_ = reset_baseline_pending_ = false;
-  r.theta_rad = status_.theta_rad;
-  r.thetadot_rad_per_s = status_.thetadot_rad_per_s;
-  r.pressure_kPa[0] = status_.pressure_kPa[0];
-  r.pressure_kPa[1] = status_.pressure_kPa[1];
-  r.previous_desired_kPa[0] = desired_[0];
-  r.previous_desired_kPa[1] = desired_[1];
-  r.theta_goal_rad = theta_goal_rad_;
-  r.stiffness_pressure_kPa = stiffness_pressure_kPa_;
-  r.disturbance_rad = uses_disturbance_ ? status_.disturbance_rad : 0.0f;
-  r.baseline_input_rad = baseline_input_rad_;
+  r.sequence = ++runner_.sequence;
+  r.epoch = runner_.epoch;
+  r.mode = runner_.mode;
+  r.reset_mpc_warm_start = runner_.reset_mpc_pending;
+  r.reset_baseline_warm_start = runner_.reset_baseline_pending;
+  runner_.reset_mpc_pending = runner_.reset_baseline_pending = false;
+  r.theta_rad = e.theta_rad;
+  r.thetadot_rad_per_s = e.thetadot_rad_per_s;
+  r.pressure_kPa[0] = sensors_.pressure_kPa[0];
+  r.pressure_kPa[1] = sensors_.pressure_kPa[1];
+  r.previous_desired_kPa[0] = runner_.desired_kPa[0];
+  r.previous_desired_kPa[1] = runner_.desired_kPa[1];
+  r.theta_goal_rad = refs_.theta_goal_rad;
+  r.stiffness_pressure_kPa = refs_.stiffness_pressure_kPa;
+  r.disturbance_rad = uses_disturbance_ ? e.disturbance_rad : 0.0f;
+  r.baseline_input_rad = runner_.baseline_input_rad;
   return r;
 }
 
@@ -429,38 +465,38 @@ MpcResult JointController::solve_baseline(const MpcRequest& q) {
 }
 
 void JointController::apply_mpc_result(const MpcResult& r) {
-  status_.mpc_status = r.status;
-  status_.mpc_iterations = r.iterations;
-  ++status_.mpc_solves;
-  if (r.budget_exhausted) ++status_.mpc_budget_exhausted;
-  if (r.mode == ControlMode::kBaselineMpc) baseline_input_rad_ = r.baseline_input_rad;
+  runner_.last_status = r.status;
+  runner_.last_iterations = r.iterations;
+  ++runner_.solves;
+  if (r.budget_exhausted) ++runner_.budget_exhausted;
+  if (r.mode == ControlMode::kBaselineMpc) runner_.baseline_input_rad = r.baseline_input_rad;
   if (r.usable) {
-    desired_[0] = r.desired_kPa[0];
-    desired_[1] = r.desired_kPa[1];
+    runner_.desired_kPa[0] = r.desired_kPa[0];
+    runner_.desired_kPa[1] = r.desired_kPa[1];
   } else {
-    mpc_trouble_ = true;
+    runner_.solver_failed = true;
   }
 }
 
 void JointController::choose_desired_pressures(const MpcResult* arrived, MpcRequest* request, bool inline_solve,
                                                TickOutputs* out) {
-  if (!running_ || running_mode_ != state_machine_.mode()) on_mode_entry();
-  switch (running_mode_) {
+  if (!runner_.running || runner_.mode != state_machine_.mode()) on_mode_entry();
+  switch (runner_.mode) {
     case ControlMode::kHoldPressures:
-      break;  // desired_ keeps the pressures captured on entry
+      break;  // the desired pressures stay those captured on entry
     case ControlMode::kDirectPressure:
-      desired_[0] = direct_pressure_kPa_[0];
-      desired_[1] = direct_pressure_kPa_[1];
+      runner_.desired_kPa[0] = refs_.direct_pressure_kPa[0];
+      runner_.desired_kPa[1] = refs_.direct_pressure_kPa[1];
       break;
     case ControlMode::kPositionStiffnessMpc:
     case ControlMode::kBaselineMpc:
       // A result solved for this mode run arrives first, so that a new request starts from the P_D it set.
-      if (arrived != nullptr && arrived->epoch == mpc_epoch_ && arrived->mode == running_mode_) {
+      if (arrived != nullptr && arrived->epoch == runner_.epoch && arrived->mode == runner_.mode) {
         apply_mpc_result(*arrived);
         out->mpc_ran = true;
       }
-      if (++ticks_since_mpc_ >= static_cast<uint32_t>(config_.mpc_period_ticks)) {
-        ticks_since_mpc_ = 0;
+      if (++runner_.ticks_since_mpc >= static_cast<uint32_t>(config_.mpc_period_ticks)) {
+        runner_.ticks_since_mpc = 0;
         const MpcRequest q = make_mpc_request();
         if (inline_solve) {
           apply_mpc_result(solve_mpc_step(q));
@@ -482,95 +518,53 @@ TickOutputs JointController::tick_inner(const TickInputs& in, const MpcResult* a
   return run_tick(in, arrived, request, false);
 }
 
-bool JointController::tick_time_acceptable(uint64_t now_us) const {
-  if (now_us <= last_tick_us_) return false;
-  return now_us - last_tick_us_ <= max_tick_gap_us_;
-}
-
-// The times are whole microseconds, so gap <= max_step_s * 1e6 exactly when gap <= floor(max_step_s * 1e6):
-// computed once per configuration, the 1 kHz tick does no double arithmetic (emulated on the Cortex-M4F).
-uint64_t JointController::max_tick_gap_us(float max_step_s) {
-  const double v = static_cast<double>(max_step_s) * 1e6;
-  if (!(v >= 0.0)) return 0;  // NaN or negative: no gap (>= 1 us) is accepted
-  if (v >= 1.8e19) return std::numeric_limits<uint64_t>::max();
-  return static_cast<uint64_t>(v);
-}
-
-TickOutputs JointController::refuse_tick(uint64_t now_us) {
-  ++status_.refused_ticks;
-  constexpr uint32_t kClockFaultScore = 3;
-  // Ticks in a row that jump: one is a late tick (a stalled loop), this many a clock that runs wrong.
-  constexpr uint32_t kClockFaultJumps = 10;
-  bool persistent = false;
-  if (now_us > last_tick_us_) {
-    // A jump: time goes on from here (the gap is not integrated).
-    last_tick_us_ = now_us_ = now_us;
-    if (consecutive_jumps_ < kClockFaultJumps) ++consecutive_jumps_;
-    persistent = consecutive_jumps_ >= kClockFaultJumps;
-  } else {
-    // A step back (or the same time again): the last good time stays.
-    clock_error_score_ = clock_error_score_ + 2 > 2 * kClockFaultScore ? 2 * kClockFaultScore : clock_error_score_ + 2;
-    persistent = clock_error_score_ >= kClockFaultScore;
-  }
-  if (persistent) {
-    if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(kFaultClock);
-    last_tick_us_ = now_us_ = now_us;  // the clock as it is from now on
-  }
+TickOutputs JointController::refuse_tick(const TickTime& time) {
+  if (time.fault_persists && state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(kFaultClock);
   TickOutputs out = last_outputs_;  // nothing new is computed from a time that makes no sense
   out.mpc_ran = out.mpc_requested = false;
   if (state_machine_.safe_action() == SafeAction::kVent) {
     enter_safe_state();
-    desired_[0] = desired_[1] = 0.0f;
+    runner_.desired_kPa[0] = runner_.desired_kPa[1] = 0.0f;
     out.valve_command[0] = out.valve_command[1] = -1.0f;
     out.desired_pressure_kPa[0] = out.desired_pressure_kPa[1] = 0.0f;
   }
   last_outputs_ = out;
-  status_.state = state_machine_.state();
-  status_.mode = state_machine_.mode();
-  status_.latched_faults = state_machine_.latched_faults();
-  status_.desired_pressure_kPa[0] = desired_[0];
-  status_.desired_pressure_kPa[1] = desired_[1];
   return out;
+}
+
+void JointController::update_monitor(const TickInputs& in, float dt_s) {
+  PlantMonitorInputs m;
+  m.dt_s = dt_s;
+  m.pressure_fresh = in.pressure_fresh;
+  m.pressure_kPa[0] = in.pressure_kPa[0];
+  m.pressure_kPa[1] = in.pressure_kPa[1];
+  m.imu_fresh = in.imu_fresh;
+  m.imu = in.imu;
+  m.lever_arm_m = config_.filter.lever_arm_m;
+  // The commands in force while these samples were taken: the previous tick's.
+  m.valve_command[0] = last_outputs_.valve_command[0];
+  m.valve_command[1] = last_outputs_.valve_command[1];
+  monitor_faults_ = plant_monitor_update(config_.supervisor.monitor, m, &monitor_);
 }
 
 TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request,
                                       bool inline_solve) {
-  if (has_ticked_ && !tick_time_acceptable(in.now_us)) return refuse_tick(in.now_us);
-  if (clock_error_score_ > 0) --clock_error_score_;
-  consecutive_jumps_ = 0;
-  TickOutputs out;
-  now_us_ = in.now_us;
+  const TickTime time = clock_.judge(in.now_us, config_.inner_period_s);
+  if (!time.accepted) return refuse_tick(time);
   if (in.pressure_fresh) {
-    last_pressure_us_ = in.now_us;
-    pressure_received_ = true;
-    status_.pressure_kPa[0] = in.pressure_kPa[0];
-    status_.pressure_kPa[1] = in.pressure_kPa[1];
+    sensors_.last_pressure_us = in.now_us;
+    sensors_.pressure_received = true;
+    sensors_.pressure_kPa[0] = in.pressure_kPa[0];
+    sensors_.pressure_kPa[1] = in.pressure_kPa[1];
   }
   if (in.imu_fresh) {
-    last_imu_us_ = in.now_us;
-    imu_received_ = true;
-    last_imu_ = in.imu;
+    sensors_.last_imu_us = in.now_us;
+    sensors_.imu_received = true;
+    sensors_.imu = in.imu;
   }
   if (configured_) {
-    update_filter(in);
-    PlantMonitorInputs m;
-    m.dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;
-    m.pressure_fresh = in.pressure_fresh;
-    m.pressure_kPa[0] = in.pressure_kPa[0];
-    m.pressure_kPa[1] = in.pressure_kPa[1];
-    m.imu_fresh = in.imu_fresh;
-    m.imu = in.imu;
-    m.lever_arm_m = config_.filter.lever_arm_m;
-    // The commands in force while these samples were taken: the previous tick's.
-    m.valve_command[0] = last_outputs_.valve_command[0];
-    m.valve_command[1] = last_outputs_.valve_command[1];
-    monitor_faults_ = plant_monitor_update(config_.supervisor.monitor, m, &monitor_);
-  }
-  if (filter_initialized_) {
-    status_.theta_rad = filter_.x(estimation::kJointTheta);
-    status_.thetadot_rad_per_s = filter_.x(estimation::kJointThetaDot);
-    status_.gyro_bias_rad_per_s = filter_.x(estimation::kJointBias);
-    status_.disturbance_rad = filter_.x(estimation::kJointDisturbance);
+    update_filter(in, time.dt_s);
+    update_monitor(in, time.dt_s);
   }
 
   // Supervise. Missing inputs latch only once armed (disarmed, they keep arm() refused) and go on latching in the
@@ -584,47 +578,36 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
       latch_stale ? supervised : static_cast<uint16_t>(supervised & ~(kStaleFaults | kMonitorFaults));
   if (state_machine_.state() != JointState::kBoot) state_machine_.latch_faults(to_latch);
 
-  const float dt_s = has_ticked_ ? static_cast<float>(in.now_us - last_tick_us_) * 1e-6f : config_.inner_period_s;
-  const SafeAction action = state_machine_.safe_action();
-  if (action == SafeAction::kNone) {
+  TickOutputs out;
+  if (state_machine_.safe_action() == SafeAction::kNone) {
     choose_desired_pressures(arrived, request, inline_solve, &out);
-    if (mpc_trouble_) {
+    if (runner_.solver_failed) {
       // The solver failed this tick: latch now and hold the last safe pressures in this very tick.
       state_machine_.latch_faults(kFaultMpcTrouble);
     } else {
-      safe_desired_[0] = desired_[0];
-      safe_desired_[1] = desired_[1];
+      runner_.safe_desired_kPa[0] = runner_.desired_kPa[0];
+      runner_.safe_desired_kPa[1] = runner_.desired_kPa[1];
     }
   }
   switch (state_machine_.safe_action()) {
     case SafeAction::kNone:
-      for (int i = 0; i < 2; ++i) out.valve_command[i] = pressure_loop(i, dt_s);
+      for (int i = 0; i < 2; ++i) out.valve_command[i] = pressure_loop(i, time.dt_s);
       break;
     case SafeAction::kHoldPressures:
-      running_ = false;
+      runner_.running = false;
       for (int i = 0; i < 2; ++i) {
-        desired_[i] = safe_desired_[i];
-        out.valve_command[i] = pressure_loop(i, dt_s);
+        runner_.desired_kPa[i] = runner_.safe_desired_kPa[i];
+        out.valve_command[i] = pressure_loop(i, time.dt_s);
       }
       break;
     case SafeAction::kVent:
       enter_safe_state();
-      desired_[0] = desired_[1] = 0.0f;
+      runner_.desired_kPa[0] = runner_.desired_kPa[1] = 0.0f;
       out.valve_command[0] = out.valve_command[1] = -1.0f;
       break;
   }
-  out.desired_pressure_kPa[0] = desired_[0];
-  out.desired_pressure_kPa[1] = desired_[1];
-
-  last_tick_us_ = in.now_us;
-  has_ticked_ = true;
-  status_.state = state_machine_.state();
-  status_.mode = state_machine_.mode();
-  status_.latched_faults = state_machine_.latched_faults();
-  status_.desired_pressure_kPa[0] = desired_[0];
-  status_.desired_pressure_kPa[1] = desired_[1];
-  status_.theta_goal_rad = theta_goal_rad_;
-  status_.stiffness_pressure_kPa = stiffness_pressure_kPa_;
+  out.desired_pressure_kPa[0] = runner_.desired_kPa[0];
+  out.desired_pressure_kPa[1] = runner_.desired_kPa[1];
   last_outputs_ = out;
   return out;
 }

@@ -50,7 +50,7 @@ class JointControllerTest : public ::testing::Test {
 };
 
 TEST_F(JointControllerTest, ConfigureFinishesBootAndVentsWhileIdle) {
-  EXPECT_EQ(controller_.status().state, JointState::kBoot);  // status is refreshed by the first tick
+  EXPECT_EQ(controller_.status().state, JointState::kIdle);  // the status is assembled when asked for
   run(0.005);
   EXPECT_EQ(controller_.status().state, JointState::kIdle);
   EXPECT_TRUE(venting(last_));

@@ -195,7 +195,7 @@ TEST_F(JointNodeTest, OverrunFlagReportedOnceInTheNextHeartbeat) {
 TEST_F(JointNodeTest, ArmModeSetpointAndDisarmOverTheBus) {
   for (int i = 0; i < 10; ++i) tick();
   EXPECT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_), FrameOutcome::kAccepted);
-  EXPECT_EQ(controller_.status().state, JointState::kIdle);  // the state machine moves on the next tick
+  EXPECT_EQ(controller_.status().state, JointState::kArmed);  // the status is assembled when asked for
   tick();
   EXPECT_TRUE(controller_.state_machine().armed());
   proto::SetMode mode;
@@ -760,7 +760,7 @@ TEST(JointNodeBoot, InvalidSettingsOrConfigFailTheBoot) {
   bad.node_id = 0;
   EXPECT_EQ(validate(bad), JointNodeSettingsStatus::kBadNodeId);
   EXPECT_EQ(node.boot(ControllerConfig{}, bad), ConfigError::kLimits);
-  EXPECT_EQ(controller.status().state, JointState::kBoot);  // latched on the next tick
+  EXPECT_EQ(controller.status().state, JointState::kFault);  // the status is assembled when asked for
   node.tick(TickInputs{});
   EXPECT_EQ(controller.status().state, JointState::kFault);
 

@@ -28,7 +28,8 @@
 // (ControllerStatus::refused_ticks). After a jump time goes on from the refused tick. kFaultClock latches when it
 // persists: two ticks refused for stepping back among three, or ten jumps in a row (one jump is a late tick of
 // a stalled loop, as an emulated board has often); the controller then takes the clock as it is, and the fault
-// resets once ticks have been accepted again.
+// resets once ticks have been accepted again. tick_clock.hpp judges each tick's time once: the filter, the plant
+// monitor and the pressure loops of a tick integrate over the same dt.
 //
 // Limits. configure() re-validates every stored setpoint against the new limits: one that no longer holds is
 // replaced by the neutral value of its range (P_S by its minimum, the direct pressures by P_min, the goal by
@@ -41,6 +42,7 @@
 #include "softjoint/estimation/model_coupling.hpp"
 #include "softjoint/joint/controller_config.hpp"
 #include "softjoint/joint/joint_state_machine.hpp"
+#include "softjoint/joint/tick_clock.hpp"
 
 namespace softjoint::joint {
 
@@ -89,7 +91,9 @@ struct MpcResult {
   float baseline_input_rad = 0.0f;         // kBaselineMpc: the new theta_e
 };
 
-// What the heartbeat and the telemetry report.
+// What the heartbeat and the telemetry report: assembled by JointController::status() from the sensor state,
+// the filter, the mode runner, the state machine and the tick clock whenever it is asked for. The controller
+// itself never reads it back.
 struct ControllerStatus {
   JointState state = JointState::kBoot;
   ControlMode mode = ControlMode::kVent;
@@ -148,20 +152,66 @@ class JointController {
   // runs (in a lower-priority context), as long as configure() is not called meanwhile.
   MpcResult solve_mpc_step(const MpcRequest& request);
 
-  const ControllerStatus& status() const { return status_; }
+  ControllerStatus status() const;
   const ControllerConfig& config() const { return config_; }
   const JointStateMachine& state_machine() const { return state_machine_; }
   const Mpc& mpc() const { return mpc_; }
 
  private:
-  void update_filter(const TickInputs& in);
+  // The last samples and when they came (the supervisor's ages, the pressure loops' measurement).
+  struct SensorState {
+    uint64_t last_pressure_us = 0;
+    uint64_t last_imu_us = 0;
+    bool pressure_received = false;
+    bool imu_received = false;
+    float pressure_kPa[2] = {0.0f, 0.0f};
+    estimation::ImuSample imu;
+  };
+  // The filter's estimate as the rest of the tick uses it (zero until the first IMU sample initialized it).
+  struct Estimate {
+    float theta_rad = 0.0f;
+    float thetadot_rad_per_s = 0.0f;
+    float gyro_bias_rad_per_s = 0.0f;
+    float disturbance_rad = 0.0f;
+  };
+  // What the operator asked for (validated when accepted, again on every configure()).
+  struct References {
+    float theta_goal_rad = 0.0f;
+    float stiffness_pressure_kPa = 0.0f;
+    float direct_pressure_kPa[2] = {0.0f, 0.0f};
+  };
+  // The mode runner: which mode runs since when, the desired pressures it sets, and the MPC's bookkeeping.
+  // Warm-start resets are carried to the solver by the next request, so the inner tick never touches a solver
+  // that may be in use.
+  struct ModeRunner {
+    bool running = false;  // a mode ran in the previous tick (to detect entry)
+    ControlMode mode = ControlMode::kVent;
+    // Desired pressures: what the PID loops track; safe_desired_kPa is the last P_D from a healthy mode.
+    float desired_kPa[2] = {0.0f, 0.0f};
+    float safe_desired_kPa[2] = {0.0f, 0.0f};
+    float baseline_input_rad = 0.0f;  // theta_e applied last by the baseline
+    uint32_t ticks_since_mpc = 0;
+    uint32_t sequence = 0;
+    uint32_t epoch = 0;
+    bool reset_mpc_pending = false;
+    bool reset_baseline_pending = false;
+    bool solver_failed = false;  // a solve returned nothing usable: kFaultMpcTrouble until reset_faults()
+    // What the last applied solve said, and the counts since boot.
+    control::mpc::SolveStatus last_status = control::mpc::SolveStatus::kNotConfigured;
+    int last_iterations = 0;
+    uint32_t solves = 0;
+    uint32_t budget_exhausted = 0;
+  };
+
+  Estimate estimate() const;
+  void update_filter(const TickInputs& in, float dt_s);
+  void update_monitor(const TickInputs& in, float dt_s);
   void enter_safe_state();
   void hold_where_it_is();
   // inline_solve: tick() solves a due request at once; tick_inner() hands it out through *request.
   void choose_desired_pressures(const MpcResult* arrived, MpcRequest* request, bool inline_solve, TickOutputs* out);
   TickOutputs run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request, bool inline_solve);
-  bool tick_time_acceptable(uint64_t now_us) const;
-  TickOutputs refuse_tick(uint64_t now_us);
+  TickOutputs refuse_tick(const TickTime& time);
   void revalidate_setpoints(const ControllerConfig& c);
   MpcRequest make_mpc_request();
   void apply_mpc_result(const MpcResult& result);
@@ -171,59 +221,31 @@ class JointController {
   uint16_t still_active_faults() const;
   float pressure_loop(int i, float dt_s);  // the valve command of bladder i (no filling at the pressure limit)
 
+  // Configuration and what configure() derived from it.
   ControllerConfig config_;
   bool configured_ = false;
-  JointStateMachine state_machine_;
-  Mpc mpc_;
-  control::baseline::TwoStateMpc<float, kMpcHorizon> baseline_;
-  float baseline_input_rad_ = 0.0f;  // theta_e applied last by the baseline
   control::StiffnessTargetParams<float> stiffness_;
   estimation::JointFilterParams<float> filter_params_;
   estimation::ModelAccelRow<float> accel_row_;
   float accel_offset_rad_per_s2_ = 0.0f;  // the state-independent constant of the filter's model (alpha_1)
   float mpc_theta_offset_rad_ = 0.0f;  // the MPC's angle state is theta minus this (and minus d when offset-free)
   bool uses_disturbance_ = false;      // offset-free: the MPC takes the filter's d
+
+  // The parts that run.
+  JointStateMachine state_machine_;
+  TickClock clock_{ControllerConfig{}.filter.gates.max_step_s};
+  SensorState sensors_;
   estimation::JointFilterState<float> filter_;
   bool filter_initialized_ = false;
-  control::PressurePid<float> pid_[2];
-
-  // Timing, on the caller's clock.
-  uint64_t now_us_ = 0;
-  uint64_t last_tick_us_ = 0;
-  static uint64_t max_tick_gap_us(float max_step_s);
-  uint64_t max_tick_gap_us_ = max_tick_gap_us(ControllerConfig{}.filter.gates.max_step_s);  // of config_
-  bool has_ticked_ = false;
-  uint32_t clock_error_score_ = 0;  // +2 per tick refused for stepping back, -1 per accepted one; kFaultClock at 3
-  uint32_t consecutive_jumps_ = 0;  // ticks in a row refused for a jump; kFaultClock at 10
-  TickOutputs last_outputs_;        // what a refused tick repeats
-  uint64_t last_command_us_ = 0;
-  uint64_t last_pressure_us_ = 0;
-  uint64_t last_imu_us_ = 0;
-  bool pressure_received_ = false;
-  bool imu_received_ = false;
-  estimation::ImuSample last_imu_;
   PlantMonitorState monitor_;     // the plant-fault detectors' windows (plant_monitor.hpp)
   uint16_t monitor_faults_ = 0;   // the bits they hold active after the last accepted tick
-  uint32_t ticks_since_mpc_ = 0;
-  // The split's bookkeeping. Warm-start resets are carried to the solver by the next request, so the inner tick
-  // never touches a solver that may be in use.
-  uint32_t mpc_sequence_ = 0;
-  uint32_t mpc_epoch_ = 0;
-  bool reset_mpc_pending_ = false;
-  bool reset_baseline_pending_ = false;
-
-  // Operator references.
-  float theta_goal_rad_ = 0.0f;
-  float stiffness_pressure_kPa_ = 0.0f;
-  float direct_pressure_kPa_[2] = {0.0f, 0.0f};
-  // Desired pressures: what the PID loops track; safe_desired_ is the last P_D that came from a healthy mode.
-  float desired_[2] = {0.0f, 0.0f};
-  float safe_desired_[2] = {0.0f, 0.0f};
-  bool mpc_trouble_ = false;
-  ControlMode running_mode_ = ControlMode::kVent;
-  bool running_ = false;  // a mode ran in the previous tick (to detect entry)
-
-  ControllerStatus status_;
+  References refs_;
+  ModeRunner runner_;
+  Mpc mpc_;
+  control::baseline::TwoStateMpc<float, kMpcHorizon> baseline_;
+  control::PressurePid<float> pid_[2];
+  uint64_t last_command_us_ = 0;
+  TickOutputs last_outputs_;  // what a refused tick repeats; the monitor's commands in force
 };
 
 }  // namespace softjoint::joint
