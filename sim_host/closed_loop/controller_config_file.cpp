@@ -50,6 +50,7 @@ const std::vector<Field>& fields() {
       // Timing and model structure.
       SJ_F("inner_period_s", inner_period_s, "s"),
       SJ_I("mpc_period_ticks", mpc_period_ticks, "ticks"),
+      SJ_I("sensor_latency_ticks", sensor_latency_ticks, "ticks"),
       SJ_E("mpc_model", Kind::kMpcModel, "equilibrium_plane|paper"),
       SJ_E("discretization", Kind::kDiscretization, "tustin|zoh"),
       SJ_E("filter_model", Kind::kFilterModel, "constant_velocity|paper_torque|equilibrium_plane"),

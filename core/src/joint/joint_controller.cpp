@@ -73,7 +73,8 @@ const char* to_string(ConfigError error) {
   switch (error) {
     case ConfigError::kOk: return "ok";
     case ConfigError::kJointModel: return "joint model parameters invalid";
-    case ConfigError::kTiming: return "inner period outside (0, 5 ms] or MPC period outside 1..20 ticks";
+    case ConfigError::kTiming:
+      return "inner period outside (0, 5 ms], MPC period outside 1..20 ticks or sensor latency outside 0..20 ticks";
     case ConfigError::kDiscretization: return "the model cannot be discretized at the MPC step";
     case ConfigError::kMpc: return "MPC weights, limits or settings invalid";
     case ConfigError::kBaselineMpc: return "2-state baseline weights, limits or settings invalid";
@@ -91,7 +92,7 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   if (state_machine_.armed()) return ConfigError::kArmed;
   if (model::validate(c.joint) != model::ParamsStatus::kOk) return ConfigError::kJointModel;
   if (!(c.inner_period_s > 0.0f && c.inner_period_s <= 0.005f) || c.mpc_period_ticks < 1 ||
-      c.mpc_period_ticks > 20) {
+      c.mpc_period_ticks > 20 || c.sensor_latency_ticks < 0 || c.sensor_latency_ticks > kMaxLatencyTicks) {
     return ConfigError::kTiming;
   }
   if (!limits_within_firmware(c)) return ConfigError::kLimits;
@@ -103,6 +104,11 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   model::DiscreteModel<double> discrete{};
   const double mpc_dt_s = static_cast<double>(c.inner_period_s) * c.mpc_period_ticks;
   if (model::discretize(continuous, mpc_dt_s, c.discretization, &discrete) != model::DiscretizeStatus::kOk) {
+    return ConfigError::kDiscretization;
+  }
+  model::DiscreteModel<double> inner{};
+  if (model::discretize(continuous, static_cast<double>(c.inner_period_s), c.discretization, &inner) !=
+      model::DiscretizeStatus::kOk) {
     return ConfigError::kDiscretization;
   }
   if (control::validate(c.pid) != control::PidParamsStatus::kOk) return ConfigError::kPid;
@@ -143,6 +149,8 @@ ConfigError JointController::configure(const ControllerConfig& c) {
     return ConfigError::kMpc;
   }
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);
+  inner_Ad_ = inner.Ad.cast<float>();
+  inner_Bd_ = inner.Bd.cast<float>();
   for (auto& pid : pid_) pid.configure(c.pid);
   config_ = c;
   clock_.set_max_step(c.filter.gates.max_step_s);
@@ -406,6 +414,12 @@ MpcRequest JointController::make_mpc_request() {
   r.stiffness_pressure_kPa = refs_.stiffness_pressure_kPa;
   r.disturbance_rad = uses_disturbance_ ? e.disturbance_rad : 0.0f;
   r.baseline_input_rad = runner_.baseline_input_rad;
+  r.latency_ticks = config_.sensor_latency_ticks;
+  for (int k = 0; k < r.latency_ticks; ++k) {
+    const int slot = (applied_head_ - r.latency_ticks + k + 2 * kMaxLatencyTicks) % kMaxLatencyTicks;
+    r.applied_kPa[k][0] = applied_kPa_[slot][0];
+    r.applied_kPa[k][1] = applied_kPa_[slot][1];
+  }
   return r;
 }
 
@@ -430,6 +444,10 @@ MpcResult JointController::solve_position_stiffness(const MpcRequest& q) {
   x0(model::kTheta) = q.theta_rad - offset_rad;
   x0(model::kP0) = q.pressure_kPa[0];
   x0(model::kP1) = q.pressure_kPa[1];
+  // The samples are latency_ticks old: predict the joint to now with what the pressure loops were given since.
+  for (int k = 0; k < q.latency_ticks; ++k) {
+    x0 = inner_Ad_ * x0 + inner_Bd_ * model::InputVector<float>(q.applied_kPa[k][0], q.applied_kPa[k][1]);
+  }
   const model::InputVector<float> previous(q.previous_desired_kPa[0], q.previous_desired_kPa[1]);
   const auto& solution = mpc_.solve(
       x0, previous,
@@ -608,6 +626,9 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
   }
   out.desired_pressure_kPa[0] = runner_.desired_kPa[0];
   out.desired_pressure_kPa[1] = runner_.desired_kPa[1];
+  applied_kPa_[applied_head_][0] = runner_.desired_kPa[0];
+  applied_kPa_[applied_head_][1] = runner_.desired_kPa[1];
+  applied_head_ = (applied_head_ + 1) % kMaxLatencyTicks;
   last_outputs_ = out;
   return out;
 }

@@ -13,6 +13,8 @@
 namespace softjoint::joint {
 
 inline constexpr int kMpcHorizon = 20;
+// The longest sensor latency the MPC's start state is predicted over (ControllerConfig::sensor_latency_ticks).
+inline constexpr int kMaxLatencyTicks = 20;
 
 // Which joint model drives the Kalman filter's prediction of thetaddot.
 enum class FilterModel : uint8_t {
@@ -25,6 +27,11 @@ struct ControllerConfig {
   model::JointParams joint;                         // the identified linear model (never the plant's values)
   float inner_period_s = 0.001f;                    // the 1 kHz tick: filter, supervisor, PID loops
   int mpc_period_ticks = 3;                         // MPC every 3 ticks: 333 Hz, above the paper's 300 Hz
+  // How old the samples are when they reach the controller (transport and sensor delay), in inner ticks. The MPC
+  // starts from the filter's estimate predicted this far ahead with the desired pressures applied since (the
+  // estimate describes the joint when the samples were taken). 0: no prediction; at most kMaxLatencyTicks
+  // (20 ms at 1 kHz: the Monte Carlo's worst transport latency).
+  int sensor_latency_ticks = 0;
   model::Discretization discretization = model::Discretization::kTustin;
   // The MPC's prediction model. The equilibrium plane holds the joint where the paper's Eq. 7 limit-cycles
   // against a spring-like joint (tests/unit/joint); kPaper stays available for comparison.
@@ -68,7 +75,7 @@ struct ControllerConfig {
 enum class ConfigError : uint8_t {
   kOk = 0,
   kJointModel,      // model::validate() refused the joint parameters
-  kTiming,          // inner period outside (0, 5 ms] or MPC period outside 1..20 ticks
+  kTiming,          // inner period outside (0, 5 ms], MPC period outside 1..20 ticks or latency outside 0..20
   kDiscretization,  // the model could not be discretized at the MPC step
   kMpc,             // the MPC refused weights, limits or settings
   kBaselineMpc,     // the 2-state baseline refused its weights, limits or settings

@@ -77,6 +77,10 @@ struct MpcRequest {
   float stiffness_pressure_kPa = 0.0f;
   float disturbance_rad = 0.0f;            // the equilibrium-angle offset d the MPC removes (0: offset-free off)
   float baseline_input_rad = 0.0f;         // the baseline's last theta_e
+  // The desired pressures of the last latency_ticks inner ticks, oldest first: what acted on the joint since
+  // the samples behind the estimate were taken (ControllerConfig::sensor_latency_ticks).
+  int latency_ticks = 0;
+  float applied_kPa[kMaxLatencyTicks][2] = {};
 };
 
 struct MpcResult {
@@ -246,6 +250,12 @@ class JointController {
   control::PressurePid<float> pid_[2];
   uint64_t last_command_us_ = 0;
   TickOutputs last_outputs_;  // what a refused tick repeats; the monitor's commands in force
+  // The desired pressures of the last kMaxLatencyTicks accepted ticks (a ring; applied_head_ is the next slot).
+  float applied_kPa_[kMaxLatencyTicks][2] = {};
+  int applied_head_ = 0;
+  // The MPC's model over one inner tick, in the MPC's coordinates: the latency prediction's step.
+  model::StateMatrix<float> inner_Ad_ = model::StateMatrix<float>::Zero();
+  model::InputMatrix<float> inner_Bd_ = model::InputMatrix<float>::Zero();
 };
 
 }  // namespace softjoint::joint
