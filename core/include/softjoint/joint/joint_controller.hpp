@@ -237,7 +237,7 @@ class JointController {
 
   // The parts that run.
   JointStateMachine state_machine_;
-  TickClock clock_{ControllerConfig{}.filter.gates.max_step_s};
+  TickClock clock_{config_.filter.gates.max_step_s};  // config_ comes first: no second ControllerConfig built
   SensorState sensors_;
   estimation::JointFilterState<float> filter_;
   bool filter_initialized_ = false;
