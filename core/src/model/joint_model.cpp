@@ -93,6 +93,45 @@ ContinuousModel continuous_model(const JointParams& p, ModelStructure structure)
   return m;
 }
 
+namespace {
+
+// left * X = right for X, in place of right: Gaussian elimination with partial pivoting in plain loops. Eigen's
+// FullPivLU and 4x4 cofactor inverse cost 2.5 KB of the firmware's flash for this one call (its lu.solve() would
+// link malloc). False if left is singular to working precision (a pivot below 1e-12 of the largest entry).
+template <int N, int M>
+bool solve_in_place(Eigen::Matrix<double, N, N> left, Eigen::Matrix<double, N, M>* right) {
+  Eigen::Matrix<double, N, M>& r = *right;
+  double scale = 0.0;
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < N; ++j) scale = std::fmax(scale, std::fabs(left(i, j)));
+  }
+  if (!(scale > 0.0) || !std::isfinite(scale)) return false;
+  for (int k = 0; k < N; ++k) {
+    int pivot = k;
+    for (int i = k + 1; i < N; ++i) {
+      if (std::fabs(left(i, k)) > std::fabs(left(pivot, k))) pivot = i;
+    }
+    if (!(std::fabs(left(pivot, k)) > 1e-12 * scale)) return false;
+    if (pivot != k) {
+      left.row(k).swap(left.row(pivot));
+      r.row(k).swap(r.row(pivot));
+    }
+    for (int i = 0; i < N; ++i) {
+      if (i == k) continue;
+      const double f = left(i, k) / left(k, k);
+      if (f == 0.0) continue;
+      for (int j = k; j < N; ++j) left(i, j) -= f * left(k, j);
+      for (int j = 0; j < M; ++j) r(i, j) -= f * r(k, j);
+    }
+  }
+  for (int i = 0; i < N; ++i) {
+    for (int j = 0; j < M; ++j) r(i, j) /= left(i, i);
+  }
+  return true;
+}
+
+}  // namespace
+
 DiscretizeStatus discretize(const ContinuousModel& model, double dt_s, Discretization method,
                             DiscreteModel<double>* out) {
   if (!(dt_s > 0.0) || !std::isfinite(dt_s)) return DiscretizeStatus::kNonPositiveStep;
@@ -100,13 +139,12 @@ DiscretizeStatus discretize(const ContinuousModel& model, double dt_s, Discretiz
   if (method == Discretization::kTustin) {
     // x[k+1] = (I - A dt/2)^-1 (I + A dt/2) x[k] + (I - A dt/2)^-1 B dt u[k]
     const StateMatrix<double> left = identity - model.A * (0.5 * dt_s);
-    const Eigen::FullPivLU<StateMatrix<double>> lu(left);
-    if (!lu.isInvertible()) return DiscretizeStatus::kSingular;
-    // The fixed-size 4x4 inverse (cofactors) rather than lu.solve(): FullPivLU's solve goes through Eigen's
-    // blocked triangular solver, which links malloc for its workspace (the firmware's heap check rejects it).
-    const StateMatrix<double> inverse = left.inverse();
-    out->Ad = inverse * (identity + model.A * (0.5 * dt_s));
-    out->Bd = inverse * (model.B * dt_s);
+    Eigen::Matrix<double, kStates, kStates + kInputs> right;
+    right.leftCols<kStates>() = identity + model.A * (0.5 * dt_s);
+    right.rightCols<kInputs>() = model.B * dt_s;
+    if (!solve_in_place(left, &right)) return DiscretizeStatus::kSingular;
+    out->Ad = right.leftCols<kStates>();
+    out->Bd = right.rightCols<kInputs>();
   } else {
     // exp([[A, B], [0, 0]] dt) = [[Ad, Bd], [0, I]]; defined although A itself is singular.
     Eigen::Matrix<double, kStates + kInputs, kStates + kInputs> augmented;
