@@ -11,6 +11,9 @@ template <typename Scalar>
 using Mat7 = Eigen::Matrix<Scalar, kJointStates, kJointStates>;
 template <typename Scalar>
 using G7 = detail::Gaussian<Scalar, kJointStates>;
+// The measurement rows: the gyro's has 2 nonzeros, the accelerometer's tangential 5, its radial 3.
+template <typename Scalar>
+using Row = detail::SparseRow<Scalar, 5>;
 
 // With a_d = 0 the disturbance does not enter the model: it is neither propagated nor estimated.
 template <typename Scalar>
@@ -19,7 +22,7 @@ bool has_disturbance(const JointFilterParams<Scalar>& p) {
 }
 
 template <typename Scalar>
-Mat7<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
+[[gnu::noinline]] Mat7<Scalar> initial_covariance(const JointFilterParams<Scalar>& p) {
   Mat7<Scalar> P = Mat7<Scalar>::Zero();
   P(kJointTheta, kJointTheta) = p.initial_theta_sigma_rad * p.initial_theta_sigma_rad;
   P(kJointThetaDot, kJointThetaDot) = p.initial_thetadot_sigma_rad_per_s * p.initial_thetadot_sigma_rad_per_s;
@@ -52,10 +55,12 @@ Scalar model_accel(const JointFilterParams<Scalar>& p, const G7<Scalar>& g, Scal
 // the drive: their columns of F are a_d G and G; a_u decays by 1 - dt / tau_u. Their random walks add q dt to
 // their own variances; the leakage of a walk into theta and thetadot within one step is of order dt^2 smaller.
 // P = F P F' + Q for this filter's F, which is the identity but for the theta and thetadot rows (their columns
-// theta, thetadot, d, a_u) and a_u's decay: about a sixth of the dense 7 x 7 product's multiplications, which
-// is what keeps the 1 kHz tick within its budget on the Cortex-M4F. F is passed as those two rows and the
-// decay, Q as its nonzero entries (the theta/thetadot block and the diagonal): no 7 x 7 arrays are built and
-// cleared per tick, and the second product reads F P transposed in place.
+// theta, thetadot, d, a_u) and a_u's decay c. By blocks, with D = {theta, thetadot} and s_j = c for a_u, else 1:
+//   B = F_D P (2 x 7),  P'_DD = B_D. F_D' + Q_DD,  P'_Dj = s_j B_j (j not in D),  P'_ij = s_i s_j P_ij (i, j not in D)
+// so only B's 14 four-term dots, three more for the DD block and a_u's row are computed (about a fifth of the
+// dense 7 x 7 product's multiplications, which keeps the 1 kHz tick within its budget on the Cortex-M4F),
+// each entry once and mirrored, so P' is exactly symmetric. F is passed as those two rows and the decay, Q as
+// its nonzero entries (the theta/thetadot block and the diagonal).
 constexpr int kDense[4] = {kJointTheta, kJointThetaDot, kJointDisturbance, kJointUnmodelledAccel};
 template <typename Scalar>
 struct JointTransition {
@@ -71,35 +76,43 @@ struct JointProcessNoise {
 template <typename Scalar>
 void propagate_joint(Scalar (&P)[kJointStates][kJointStates], const JointTransition<Scalar>& F,
                      const JointProcessNoise<Scalar>& Q) {
-  Scalar FP[kJointStates][kJointStates];
-  for (int j = 0; j < kJointStates; ++j) {
-    for (int i = 0; i < kJointStates; ++i) FP[i][j] = P[i][j];
-    FP[kJointUnmodelledAccel][j] = F.decay * P[kJointUnmodelledAccel][j];
-    for (int r = 0; r < 2; ++r) {
+  static_assert(kJointTheta == 0 && kJointThetaDot == 1, "D is rows and columns 0, 1");
+  Scalar B[2][kJointStates];
+  for (int r = 0; r < 2; ++r) {
+    for (int j = 0; j < kJointStates; ++j) {
       Scalar acc = Scalar(0);
       for (int k = 0; k < 4; ++k) acc += F.rows[r][k] * P[kDense[k]][j];
-      FP[r][j] = acc;  // rows kJointTheta (0) and kJointThetaDot (1)
+      B[r][j] = acc;
     }
   }
-  // (F P) F' = (F (F P)')' and F P F' is symmetric: the same row operation on (F P)' gives the result.
-  for (int j = 0; j < kJointStates; ++j) {
-    for (int i = 0; i < kJointStates; ++i) P[i][j] = FP[j][i];
-    P[kJointUnmodelledAccel][j] = F.decay * FP[j][kJointUnmodelledAccel];
-    for (int r = 0; r < 2; ++r) {
+  const Scalar c = F.decay;
+  // B holds all that D's rows and columns need from P: the rest is updated in place.
+  for (int j = 2; j < kJointStates; ++j) {
+    const Scalar v = c * P[kJointUnmodelledAccel][j];
+    P[kJointUnmodelledAccel][j] = v;
+    P[j][kJointUnmodelledAccel] = v;
+  }
+  P[kJointUnmodelledAccel][kJointUnmodelledAccel] *= c;  // c * (c P), the entry's s_i s_j
+  for (int r = 0; r < 2; ++r) {
+    for (int j = 2; j < kJointStates; ++j) {
+      const Scalar v = j == kJointUnmodelledAccel ? c * B[r][j] : B[r][j];
+      P[r][j] = v;
+      P[j][r] = v;
+    }
+    for (int q = r; q < 2; ++q) {
       Scalar acc = Scalar(0);
-      for (int k = 0; k < 4; ++k) acc += F.rows[r][k] * FP[j][kDense[k]];
-      P[r][j] = acc;
+      for (int k = 0; k < 4; ++k) acc += B[r][kDense[k]] * F.rows[q][k];
+      P[r][q] = acc;
+      P[q][r] = acc;
     }
   }
   for (int i = 0; i < kJointStates; ++i) P[i][i] += Q.diagonal[i];
   P[kJointTheta][kJointThetaDot] += Q.theta_thetadot;
-  P[kJointThetaDot][kJointTheta] += Q.theta_thetadot;
-  detail::symmetrize(P);
+  P[kJointThetaDot][kJointTheta] = P[kJointTheta][kJointThetaDot];
 }
 
 template <typename Scalar>
 void predict_in_place(G7<Scalar>& g, const JointFilterParams<Scalar>& p, Scalar drive, Scalar dt) {
-  static_assert(kJointTheta == 0 && kJointThetaDot == 1, "propagate_joint stores the dense rows as rows 0, 1");
   const Scalar a0 = p.accel_from_theta_per_s2;
   const Scalar a1 = p.accel_from_thetadot_per_s;
   const Scalar ad = p.accel_from_disturbance_per_s2;
@@ -155,9 +168,7 @@ std::uint16_t gyro_update(G7<Scalar>& g, RejectionCounters& rejected, const Join
     ++rejected.gyro_out_of_range;
     return kGyroOutOfRange;
   }
-  Scalar H[kJointStates] = {};
-  H[kJointThetaDot] = Scalar(1);
-  H[kJointBias] = Scalar(1);
+  const Row<Scalar> H{2, {kJointThetaDot, kJointBias}, {Scalar(1), Scalar(1)}};
   const Scalar nu = z - g.x[kJointThetaDot] - g.x[kJointBias];
   const Scalar r = p.noise.gyro_noise_rad_per_s_per_sqrt_Hz * p.noise.gyro_noise_rad_per_s_per_sqrt_Hz / dt;
   const Scalar gate = p.gyro_innovation_gate_chi2 > Scalar(0) ? p.gyro_innovation_gate_chi2 : p.gates.innovation_gate_chi2;
@@ -218,7 +229,7 @@ std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const Joi
   bool frozen[kJointStates] = {};
   frozen[kJointAccelBiasX] = frozen[kJointAccelBiasY] = moving;
   bool used = false, gated = false;
-  auto apply = [&](const Scalar (&H)[kJointStates], Scalar nu, Scalar var) {
+  auto apply = [&](const auto& H, Scalar nu, Scalar var) {
     switch (detail::scalar_update(g, H, nu, var, p.gates.innovation_gate_chi2, frozen)) {
       case detail::UpdateResult::kApplied: used = true; break;
       case detail::UpdateResult::kGated: gated = true; break;
@@ -227,12 +238,11 @@ std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const Joi
   };
   {
     const Scalar theta = g.x[kJointTheta];
-    Scalar H[kJointStates] = {};
-    H[kJointTheta] = -grav * std::cos(theta) + r * p.accel_from_theta_per_s2;
-    H[kJointThetaDot] = r * p.accel_from_thetadot_per_s;
-    H[kJointDisturbance] = r * p.accel_from_disturbance_per_s2;
-    H[kJointUnmodelledAccel] = r;
-    H[kJointAccelBiasX] = Scalar(1);
+    const Row<Scalar> H{
+        5,
+        {kJointTheta, kJointThetaDot, kJointDisturbance, kJointUnmodelledAccel, kJointAccelBiasX},
+        {-grav * std::cos(theta) + r * p.accel_from_theta_per_s2, r * p.accel_from_thetadot_per_s,
+         r * p.accel_from_disturbance_per_s2, r, Scalar(1)}};
     const Scalar nu = fx - (-grav * std::sin(theta) + r * accel + g.x[kJointAccelBiasX]);
     apply(H, nu, sigma_f2 + r * r * sigma_e2);
   }
@@ -243,10 +253,9 @@ std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const Joi
     // estimate 1 deg off for 2 s with a 10 % error). So the radial axis counts mostly at low speed.
     const Scalar theta = g.x[kJointTheta];
     const Scalar thetadot = g.x[kJointThetaDot];
-    Scalar H[kJointStates] = {};
-    H[kJointTheta] = -grav * std::sin(theta);
-    H[kJointThetaDot] = Scalar(-2) * r * thetadot;
-    H[kJointAccelBiasY] = Scalar(1);
+    const Row<Scalar> H{3,
+                        {kJointTheta, kJointThetaDot, kJointAccelBiasY},
+                        {-grav * std::sin(theta), Scalar(-2) * r * thetadot, Scalar(1)}};
     const Scalar nu = fy - (grav * std::cos(theta) - r * thetadot * thetadot + g.x[kJointAccelBiasY]);
     const Scalar e_c = p.centripetal_error_fraction * r * thetadot * thetadot;
     apply(H, nu, sigma_f2 + e_c * e_c);

@@ -8,6 +8,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <cstring>
+#include <limits>
 
 namespace softjoint::estimation::detail {
 
@@ -17,26 +19,20 @@ struct Gaussian {
   Scalar P[N][N];
 };
 
+// P is symmetric (every function here writes both triangles alike), so Eigen's column-major storage is also
+// its row-major one: plain copies.
 template <typename Scalar, int N>
 Gaussian<Scalar, N> load(const Eigen::Matrix<Scalar, N, 1>& x, const Eigen::Matrix<Scalar, N, N>& P) {
   Gaussian<Scalar, N> g;
-  const Scalar* xd = x.data();
-  const Scalar* pd = P.data();  // column-major
-  for (int i = 0; i < N; ++i) {
-    g.x[i] = xd[i];
-    for (int j = 0; j < N; ++j) g.P[i][j] = pd[i + N * j];
-  }
+  std::memcpy(g.x, x.data(), sizeof g.x);
+  std::memcpy(g.P, P.data(), sizeof g.P);
   return g;
 }
 
 template <typename Scalar, int N>
 void store(const Gaussian<Scalar, N>& g, Eigen::Matrix<Scalar, N, 1>& x, Eigen::Matrix<Scalar, N, N>& P) {
-  Scalar* xd = x.data();
-  Scalar* pd = P.data();
-  for (int i = 0; i < N; ++i) {
-    xd[i] = g.x[i];
-    for (int j = 0; j < N; ++j) pd[i + N * j] = g.P[i][j];
-  }
+  std::memcpy(x.data(), g.x, sizeof g.x);
+  std::memcpy(P.data(), g.P, sizeof g.P);
 }
 
 // P = (P + P') / 2, exactly symmetric afterwards (a + b == b + a in floating point).
@@ -74,37 +70,54 @@ void propagate(Scalar (&P)[N][N], const Scalar (&F)[N][N], const Scalar (&Q)[N][
 
 enum class UpdateResult { kApplied, kGated, kDegenerate };
 
+// A measurement row H by its nonzero entries (indices ascending, count of them used): the filters' rows have 1
+// to 5 of N. P H' summed over those alone is the same sum as over all N (a product with an exact zero adds
+// nothing). One capacity per filter keeps one instantiation of the update in the image.
+template <typename Scalar, int Capacity>
+struct SparseRow {
+  int count;
+  int index[Capacity];
+  Scalar value[Capacity];
+};
+
 // One scalar measurement z = H x + v, var(v) = r, given the innovation nu = z - h(x). Refuses the sample when
 // nu^2 / S exceeds gate_chi2. The covariance update is Joseph's form, (I - K H) P (I - K H)' + K r K', which
 // stays symmetric positive semi-definite under rounding (the short form P - K H P does not in float). For a
-// scalar measurement it expands, for any gain K, to
-//   P - K (P H)' - (P H) K' + (H P H' + r) K K',
-// which is O(N^2) instead of the two N x N products, and symmetric by construction (each entry is computed
-// from the same terms as its mirror).
+// scalar measurement and any gain K it expands to
+//   P - K (P H)' - (P H) K' + S K K'  =  P - K w' - (P H) K',   w = P H - S K,
+// O(N^2) instead of the two N x N products, two multiply-adds per entry; only the upper triangle is computed
+// and mirrored, so P stays exactly symmetric. With the optimal gain w is the rounding residual of P H - S K.
+// P being symmetric, P H is summed along the rows of P at H's nonzeros (contiguous, bit for bit the same).
 // frozen (optional): states whose gain is held at zero, so that this measurement leaves their estimate alone
-// (a Schmidt "consider" update: their uncertainty still enters S and the cross-covariances). Joseph's form holds
-// for any gain, so P stays the covariance of the estimate.
-template <typename Scalar, int N>
-UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar nu, Scalar r,
+// (a Schmidt "consider" update: their uncertainty still enters S and the cross-covariances; there w = P H).
+// Joseph's form holds for any gain, so P stays the covariance of the estimate.
+// Not inlined: one copy serves every row of a filter (flash; a call costs a dozen instructions).
+template <typename Scalar, int N, int Capacity>
+[[gnu::noinline]] UpdateResult scalar_update(Gaussian<Scalar, N>& g, const SparseRow<Scalar, Capacity>& H, Scalar nu, Scalar r,
                            Scalar gate_chi2, const bool* frozen = nullptr) {
-  Scalar PH[N];
-  Scalar S = r;
-  for (int i = 0; i < N; ++i) {
-    Scalar acc = Scalar(0);
-    for (int j = 0; j < N; ++j) acc += g.P[i][j] * H[j];
-    PH[i] = acc;
-    S += H[i] * acc;
+  Scalar PH[N] = {};
+  for (int m = 0; m < H.count; ++m) {
+    const Scalar* row = g.P[H.index[m]];
+    const Scalar h = H.value[m];
+#pragma GCC unroll 8
+    for (int i = 0; i < N; ++i) PH[i] += row[i] * h;
   }
+  Scalar S = r;
+  for (int m = 0; m < H.count; ++m) S += H.value[m] * PH[H.index[m]];
   if (!(S > Scalar(0)) || !std::isfinite(S)) return UpdateResult::kDegenerate;
   if (nu * nu > gate_chi2 * S) return UpdateResult::kGated;
   Scalar K[N];
+  Scalar w[N];
   for (int i = 0; i < N; ++i) {
     K[i] = (frozen != nullptr && frozen[i]) ? Scalar(0) : PH[i] / S;
+    w[i] = PH[i] - S * K[i];
     g.x[i] += K[i] * nu;
   }
   for (int i = 0; i < N; ++i) {
+    const Scalar k = K[i];
+    const Scalar ph = PH[i];
     for (int j = i; j < N; ++j) {
-      const Scalar v = g.P[i][j] - K[i] * PH[j] - PH[i] * K[j] + S * K[i] * K[j];
+      const Scalar v = g.P[i][j] - k * w[j] - ph * K[j];
       g.P[i][j] = v;
       g.P[j][i] = v;
     }
@@ -112,20 +125,25 @@ UpdateResult scalar_update(Gaussian<Scalar, N>& g, const Scalar (&H)[N], Scalar 
   return UpdateResult::kApplied;
 }
 
-// Finite and positive definite: the Cholesky factorization exists with positive pivots.
+// Finite and positive definite: x finite and the Cholesky factorization of P exists with finite positive
+// pivots. P must be symmetric (every function here writes both triangles alike): the factorization reads the
+// lower triangle and the diagonal, and a non-finite entry there makes a later pivot NaN or -inf (or, on the
+// diagonal, not below +inf), so it fails; the strict upper triangle is checked by 0 * P(i, j), which is 0 for
+// a finite entry and NaN for inf or NaN (IEEE; no fast-math here), and the sum is 0 exactly when all are.
 template <typename Scalar, int N>
 bool healthy(const Gaussian<Scalar, N>& g) {
+  Scalar nonfinite = Scalar(0);
   for (int i = 0; i < N; ++i) {
-    if (!std::isfinite(g.x[i])) return false;
-    for (int j = 0; j < N; ++j) {
-      if (!std::isfinite(g.P[i][j])) return false;
-    }
+    nonfinite += Scalar(0) * g.x[i];
+    for (int j = i + 1; j < N; ++j) nonfinite += Scalar(0) * g.P[i][j];
   }
-  Scalar L[N][N] = {};
+  if (!(nonfinite == Scalar(0))) return false;
+  constexpr Scalar kMax = std::numeric_limits<Scalar>::max();
+  Scalar L[N][N];  // lower triangle only
   for (int j = 0; j < N; ++j) {
     Scalar d = g.P[j][j];
     for (int k = 0; k < j; ++k) d -= L[j][k] * L[j][k];
-    if (!(d > Scalar(0))) return false;
+    if (!(d > Scalar(0) && d <= kMax)) return false;
     L[j][j] = std::sqrt(d);
     for (int i = j + 1; i < N; ++i) {
       Scalar v = g.P[i][j];

@@ -76,7 +76,7 @@ std::uint16_t accel_update(detail::Gaussian<Scalar, kTiltStates>& gs, RejectionC
     ++rejected.accel_norm_out_of_range;
     return kAccelNormOutOfRange;
   }
-  const Scalar H[2] = {Scalar(1), Scalar(0)};
+  const detail::SparseRow<Scalar, 1> H{1, {kTiltTheta}, {Scalar(1)}};  // the angle alone
   const Scalar nu = detail::wrap_angle(accel_angle_rad(fx, fy) - gs.x[kTiltTheta]);
   const Scalar na = p.noise.accel_noise_m_per_s2_per_sqrt_Hz;
   const Scalar extra = p.extra_accel_angle_sigma_rad;

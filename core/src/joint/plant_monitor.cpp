@@ -10,6 +10,11 @@ namespace {
 
 bool in_range(float v, float lo, float hi) { return v > lo && v <= hi; }
 
+// std::fmin / std::fmax for the windows' extremes, whose inputs are finite (non-finite readings never reach
+// the windows): the same values without fmin's NaN handling, which the Cortex-M4F does in a library call.
+float lesser(float a, float b) { return b < a ? b : a; }
+float greater(float a, float b) { return b > a ? b : a; }
+
 // Pressure response and leak for one bladder. `rate` is |gyro|: the joint's speed, bias included.
 void update_pressure(const PlantMonitorParams& p, float dt_s, float pressure_kPa, float command, float rate,
                      PressureChannelState* s) {
@@ -49,11 +54,11 @@ void update_pressure(const PlantMonitorParams& p, float dt_s, float pressure_kPa
     s->leak_command_sum_s = 0.0f;
     s->leak_rate_peak = 0.0f;
   }
-  s->leak_min_kPa = std::fmin(s->leak_min_kPa, pressure_kPa);
-  s->leak_max_kPa = std::fmax(s->leak_max_kPa, pressure_kPa);
+  s->leak_min_kPa = lesser(s->leak_min_kPa, pressure_kPa);
+  s->leak_max_kPa = greater(s->leak_max_kPa, pressure_kPa);
   s->leak_s += dt_s;
   s->leak_command_sum_s += command * dt_s;
-  s->leak_rate_peak = std::fmax(s->leak_rate_peak, rate);
+  s->leak_rate_peak = greater(s->leak_rate_peak, rate);
   if (s->leak_s >= p.leak_window_s) {
     const float mean_command = s->leak_command_sum_s / s->leak_s;
     // Held throughout, not only at both ends: a window that vented and then filled again (a mode change inside
@@ -98,8 +103,8 @@ void update_bias(const PlantMonitorParams& p, float dt_s, const estimation::ImuS
   const float t = s->elapsed_s;
   const float g = imu.gyro_z_rad_per_s;
   s->gyro_sum_s += g * dt_s;
-  s->gyro_min = std::fmin(s->gyro_min, g);
-  s->gyro_max = std::fmax(s->gyro_max, g);
+  s->gyro_min = lesser(s->gyro_min, g);
+  s->gyro_max = greater(s->gyro_max, g);
   if (std::fabs(norm - estimation::kGravity_m_per_s2) > p.accel_norm_tolerance_m_per_s2) s->still = false;
   const float quarter_s = 0.25f * p.bias_window_s;
   const float last_from_s = p.bias_window_s - quarter_s;
