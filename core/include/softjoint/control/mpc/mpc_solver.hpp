@@ -94,7 +94,7 @@ class MpcSolverCore {
   // Validates everything, condenses the problem and precomputes H^-1, G H^-1 and G H^-1 G' in place, in Scalar.
   // Not real-time: call it at start-up and when the model, weights, limits or dt change. Needs about 2 KB of
   // stack (the impulse responses in double). On failure the solver stays (or becomes) unconfigured and solve()
-  // holds the previous input. Defined in mpc_solver_impl.hpp.
+  // holds the previous input. Defined in mpc_solver_configure.hpp.
   ConfigStatus configure(const model::DiscreteModel<double>& m, const MpcWeights& w, const MpcLimits& l,
                          const MpcSettings& s);
 
@@ -134,41 +134,8 @@ class MpcSolverCore {
     return k1 >= k2 ? angle_gram_[ix(k1 * (k1 + 1) / 2 + k2)] : angle_gram_[ix(k2 * (k2 + 1) / 2 + k1)];
   }
 
-  // Cholesky factor of the packed matrix in hinv_, then its inverse, both in place (Scalar precision). The
-  // inverse H^-1 = L^-T L^-1 is written row by row from the top, each row's diagonal last: row r of the result
-  // reads only rows >= r of L^-1 and its own diagonal, which are still intact at that point.
-  bool invert_packed_in_place() {
-    for (int j = 0; j < kN; ++j) {
-      Scalar d = hinv_[packed(j, j)];
-      for (int k = 0; k < j; ++k) d -= hinv_[packed(j, k)] * hinv_[packed(j, k)];
-      if (!(d > Scalar(0))) return false;
-      const Scalar root = std::sqrt(d);
-      hinv_[packed(j, j)] = root;
-      for (int i = j + 1; i < kN; ++i) {
-        Scalar v = hinv_[packed(i, j)];
-        for (int k = 0; k < j; ++k) v -= hinv_[packed(i, k)] * hinv_[packed(j, k)];
-        hinv_[packed(i, j)] = v / root;
-      }
-    }
-    // L^-1 by columns; element (i, j) needs L(i, k >= j) (columns not processed yet) and L^-1(k < i, j).
-    for (int j = 0; j < kN; ++j) {
-      const Scalar djj = Scalar(1) / hinv_[packed(j, j)];
-      hinv_[packed(j, j)] = djj;
-      for (int i = j + 1; i < kN; ++i) {
-        Scalar v = hinv_[packed(i, j)] * djj;
-        for (int k = j + 1; k < i; ++k) v += hinv_[packed(i, k)] * hinv_[packed(k, j)];
-        hinv_[packed(i, j)] = -v / hinv_[packed(i, i)];
-      }
-    }
-    for (int r = 0; r < kN; ++r) {
-      for (int c = 0; c <= r; ++c) {
-        Scalar v = Scalar(0);
-        for (int k = r; k < kN; ++k) v += hinv_[packed(k, r)] * hinv_[packed(k, c)];
-        hinv_[packed(r, c)] = v;
-      }
-    }
-    return true;
-  }
+  // H^-1 from the packed H in hinv_, in place (configure() only; defined in mpc_solver_configure.hpp).
+  bool invert_packed_in_place();
 
   // P_D[-1] clamped to [P_min - dP, P_max + dP], the set from which the box can be reached in one step.
   model::InputVector<Scalar> effective_previous_input(const model::InputVector<Scalar>& p) {
@@ -1099,7 +1066,7 @@ class MpcSolver {
  public:
   using Solution = MpcSolution<Scalar, T>;
 
-  // Defined in mpc_solver_impl.hpp.
+  // Defined in mpc_solver_configure.hpp.
   ConfigStatus configure(const model::DiscreteModel<double>& m, const MpcWeights& w, const MpcLimits& l,
                          const MpcSettings& s);
   const Solution& solve(const model::StateVector<Scalar>& x0, const model::InputVector<Scalar>& previous_input,
@@ -1125,8 +1092,10 @@ class MpcSolver {
   std::conditional_t<std::is_same_v<Scalar, Work>, NoCopy, Solution> solution_;
 };
 
-// The solver of JointController and the firmware is instantiated once, in core/src/control/mpc/
-// mpc_solver_float20.cpp (built at -O2 on the firmware); no other translation unit instantiates it.
+// The solver of JointController and the firmware is instantiated once: solve() and the rest in
+// core/src/control/mpc/mpc_solver_float20.cpp (built at -O2 on the firmware), configure() in
+// mpc_solver_float20_configure.cpp (at the image's -Os: it runs at start-up only); no other translation unit
+// instantiates it.
 extern template class MpcSolverCore<float, 20>;
 extern template class MpcSolver<float, 20, float>;
 
