@@ -477,6 +477,67 @@ TEST(JointFilterRejection, BrokenCovarianceIsRepairedNotPropagated) {
   EXPECT_EQ(s2.rejected.covariance_repairs, 1u);
 }
 
+// A non-finite covariance entry (both triangles, as the filter stores P, or on the diagonal) is repaired: the
+// health check reads the lower triangle and the diagonal by the Cholesky factorization and the strict upper one
+// by 0 * P(i, j). P(6, 6) = +inf stays alone through the prediction (the dense rows do not read it): only the
+// pivot's upper bound sees it. One triangle alone (a flipped word) never reaches the state either: the step
+// repairs it or computes that entry afresh from its mirror.
+TEST(JointFilterRejection, ANonFiniteCovarianceEntryIsRepairedOrOverwritten) {
+  const auto params = paper_params();
+  const auto fresh = joint_filter_reset(params, 0.1);
+  const double inf = std::numeric_limits<double>::infinity();
+  const struct {
+    int i, j;
+    double v;
+  } cases[] = {{2, 5, inf}, {5, 2, kNaN}, {0, 6, -inf}, {6, 6, inf}, {3, 3, kNaN}, {1, 4, kNaN}};
+  for (const auto& c : cases) {
+    auto s = joint_filter_reset(params, 0.1);
+    s.P(c.i, c.j) = s.P(c.j, c.i) = c.v;
+    const auto out = joint_filter_step(s, params, at_rest(0.1), 0.001);
+    EXPECT_TRUE(out.flags & kCovarianceRepaired) << c.i << ", " << c.j;
+    EXPECT_EQ(s.rejected.covariance_repairs, 1u) << c.i << ", " << c.j;
+    EXPECT_EQ(s.P, fresh.P) << c.i << ", " << c.j;
+    for (const bool predict_only : {false, true}) {
+      auto one = joint_filter_reset(params, 0.1);
+      one.P(c.i, c.j) = c.v;
+      one.P(c.j, c.i) = fresh.P(c.j, c.i);
+      if (predict_only) {
+        joint_filter_predict(one, params, 0.0, 0.001);
+      } else {
+        joint_filter_step(one, params, at_rest(0.1), 0.001);
+      }
+      EXPECT_TRUE(one.P.allFinite()) << c.i << ", " << c.j << (predict_only ? " predict" : " step");
+      EXPECT_TRUE(one.P == one.P.transpose()) << c.i << ", " << c.j << (predict_only ? " predict" : " step");
+    }
+  }
+}
+
+// The filter's arrays are copied in and out as they are stored (scalar_update.hpp's load/store): that reads P the
+// right way round because P stays exactly symmetric, every entry computed once and mirrored. In motion (the
+// accelerometer's bias frozen) and at rest, in both precisions.
+template <typename S>
+void expect_exactly_symmetric_over_a_swing() {
+  JointFilterParams<S> params;
+  auto s = joint_filter_reset(params, S(0));
+  for (int k = 0; k < 3000; ++k) {
+    const double t = 1e-3 * k;
+    const double theta = k < 2000 ? 0.5 * std::sin(3.0 * t) : 0.5 * std::sin(6.0);
+    const double rate = k < 2000 ? 1.5 * std::cos(3.0 * t) : 0.0;
+    JointFilterInput<S> in;
+    in.imu.gyro_z_rad_per_s = static_cast<float>(rate);
+    in.imu.accel_x_m_per_s2 = static_cast<float>(-9.80665 * std::sin(theta));
+    in.imu.accel_y_m_per_s2 = static_cast<float>(9.80665 * std::cos(theta));
+    joint_filter_step(s, params, in, S(0.001));
+    ASSERT_TRUE(s.P == s.P.transpose()) << "step " << k;
+  }
+  EXPECT_EQ(s.rejected.covariance_repairs, 0u);
+}
+
+TEST(JointFilter, CovarianceStaysExactlySymmetric) {
+  expect_exactly_symmetric_over_a_swing<float>();
+  expect_exactly_symmetric_over_a_swing<double>();
+}
+
 TEST(JointFilter, FloatMatchesDoubleOnOneStep) {
   const auto pd = paper_params();
   JointFilterParams<float> pf;
