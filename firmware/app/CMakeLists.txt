@@ -1,6 +1,6 @@
 # The board-independent firmware application (JointApp on a BoardPort). Every board's image links it; the host
 # unit tests (tests/unit/fw_app) compile the same sources against a fake port.
-add_library(softjoint_fw_app STATIC src/joint_app.cpp src/work_stats.cpp)
+add_library(softjoint_fw_app STATIC src/joint_app.cpp src/work_stats.cpp src/param_record.cpp)
 target_include_directories(softjoint_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(softjoint_fw_app PUBLIC softjoint_core)
 softjoint_project_warnings(softjoint_fw_app)

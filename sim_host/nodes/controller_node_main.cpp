@@ -1,6 +1,14 @@
-// softjoint_controller_node: the joint's controller as a Linux process -- core's JointNode + JointController on
-// hal/linux's SocketCanBus (system bus vcan0, plant I/O bus vcan1).
+// softjoint_controller_node: the joint's controller as a Linux process -- the boards' application (firmware/app's
+// JointApp: core's JointNode + JointController, parameter storage, overrun accounting) on a Linux BoardPort
+// (linux_port.hpp: hal/linux's SocketCanBus, system bus vcan0 and plant I/O bus vcan1, CLOCK_MONOTONIC, a
+// parameter file with the flash record's format).
 //
+//   MPC schedule (--mpc): inline (default) solves a due step inside the tick and applies it at once, the
+//     in-process closed loop's schedule, so a lockstep run is bit-identical to it (the demo); split is the
+//     boards' (the result applies at the next tick), with the MPC context run after each inner tick.
+//   --params FILE: the stored parameters (a parameter set over the bus is stored there, restored at the next
+//     start; a record with a bad CRC or another schema version is refused on stderr and the defaults run, which
+//     every heartbeat's stored_params reports).
 //   lockstep (default): one controller tick per lockstep_tick frame, at the tick's time. System-bus frames are
 //     applied when the tick arrives, with the tick's time (as the in-process loop applies operator events).
 //     With --trace FILE every tick's controller status goes to FILE (controller_trace.hpp). With --tick-timeout S
@@ -29,9 +37,10 @@
 #include "controller_trace.hpp"
 #include "latency_histogram.hpp"
 #include "operator_frames.hpp"
+#include "linux_port.hpp"
 #include "softjoint/hal/linux/monotonic_clock.hpp"
 #include "softjoint/hal/linux/socketcan_bus.hpp"
-#include "softjoint/joint/joint_node.hpp"
+#include "softjoint_fw/app/joint_app.hpp"
 
 namespace {
 
@@ -55,6 +64,8 @@ struct Options {
   int fifo_priority = 0;
   bool mlock = false;
   std::string trace;
+  std::string params;
+  std::string mpc = "inline";
   double idle_exit_s = 0.0;  // lockstep: exit after this long without a tick once ticks came (0 = never)
   // lockstep: after this long (wall time) without a tick once ticks came, go on on its own clock, as a board's
   // timer would: a dead plant node then shows as stale sensors and the supervisor's safe state instead of a
@@ -67,8 +78,9 @@ struct Options {
 
 constexpr const char* kHelp =
     "usage: softjoint_controller_node [OPTION]...\n"
-    "The joint's controller (core's JointNode + JointController) on SocketCAN: system bus (operator) and plant I/O\n"
-    "bus (the simulated board's wiring, softjoint_plant_node). Protocol: protocol/PROTOCOL.md.\n"
+    "The joint's controller: the boards' application (JointApp: core's JointNode + JointController) on SocketCAN,\n"
+    "system bus (operator) and plant I/O bus (the simulated board's wiring, softjoint_plant_node). Protocol:\n"
+    "protocol/PROTOCOL.md.\n"
     "\n"
     "  --lockstep          one tick per lockstep_tick frame from the plant node, at its time (default)\n"
     "  --realtime          its own 1 kHz loop on absolute CLOCK_MONOTONIC deadlines\n"
@@ -77,6 +89,10 @@ constexpr const char* kHelp =
     "  --node N            node id 1..55 (default 1): system-bus ids are N << 5 | command\n"
     "  --controller FILE   controller parameter file (default sim_host/params/controller_tuned.ini)\n"
     "  --set KEY=VALUE     override one key of that file (repeatable; keys: controller_config_file.hpp)\n"
+    "  --params FILE       parameter storage: restored at start, written after each accepted parameter set\n"
+    "                      (default: none, sets last until exit)\n"
+    "  --mpc inline|split  MPC schedule: inline (default) solves in the tick as the in-process loop does; split\n"
+    "                      as the boards (the result applies at the next tick)\n"
     "  --telemetry-hz N    telemetry_state/control rate, 0..500 (default 100)\n"
     "  --duration S        realtime: stop after S s (default 0: until SIGINT/SIGTERM)\n"
     "  --fifo PRIO         realtime: SCHED_FIFO at PRIO (needs the privilege; continues without)\n"
@@ -119,11 +135,23 @@ bool parse(int argc, char** argv, Options* o) {
     else if (a == "--duration" && next(&v)) o->duration_s = std::atof(v.c_str());
     else if (a == "--fifo" && next(&v)) o->fifo_priority = std::atoi(v.c_str());
     else if (a == "--trace" && next(&v)) o->trace = v;
+    else if (a == "--params" && next(&v)) o->params = v;
+    else if (a == "--mpc" && next(&v)) o->mpc = v;
     else if (a == "--idle-exit" && next(&v)) o->idle_exit_s = std::atof(v.c_str());
     else if (a == "--tick-timeout" && next(&v)) o->tick_timeout_s = std::atof(v.c_str());
     else return false;
   }
   return true;
+}
+
+const char* stored_params_name(proto::StoredParams s) {
+  switch (s) {
+    case proto::StoredParams::kNone: return "none";
+    case proto::StoredParams::kApplied: return "applied";
+    case proto::StoredParams::kRefused: return "refused";
+    case proto::StoredParams::kPartlyApplied: return "partly_applied";
+  }
+  return "unknown";
 }
 
 bool file_exists(const std::string& path) {
@@ -133,95 +161,67 @@ bool file_exists(const std::string& path) {
 
 class ControllerNode {
  public:
-  ControllerNode(const Options& o, joint::JointNode* node, hal::SocketCanBus* system, hal::SocketCanBus* plant)
-      : o_(o), node_(node), system_(system), plant_(plant) {}
+  ControllerNode(const Options& o, fw::app::JointApp* app, nodes::LinuxPort* port, hal::SocketCanBus* system,
+                 hal::SocketCanBus* plant)
+      : o_(o), app_(app), port_(port), system_(system), plant_(plant) {
+    port_->on_refused([this](const proto::CanFrame& f, uint64_t now_us) {
+      closed_loop::OperatorAction action;
+      if (trace_.is_open() && nodes::operator_action_of(f, &action)) {
+        trace_.refusal(closed_loop::Refusal{now_us, action, app_->node().counters().last_command_status});
+      }
+    });
+  }
 
   int run_lockstep();
   // start_us: the controller's time at the first deadline's start (the last lockstep tick's, after a fallback).
   int run_realtime(uint64_t start_us = 0);
 
  private:
-  // Every frame read from a bus goes through these, so the counters account for the whole bus (the tests compare
-  // them with a candump log of it).
-  bool receive_system(proto::CanFrame* f) {
-    if (system_->receive(f, nullptr, 0) != hal::CanStatus::kOk) return false;
-    ++system_received_;
-    return true;
-  }
-  bool receive_plant(proto::CanFrame* f) {
-    if (plant_->receive(f, nullptr, 0) != hal::CanStatus::kOk) return false;
-    ++plant_received_;
-    return true;
-  }
   void report_if_asked() {
     if (!g_report) return;
     g_report = 0;
     print_counters();
   }
-  void handle_system(const proto::CanFrame& f, uint64_t now_us) {
-    if (node_->on_system_frame(f, now_us) == joint::FrameOutcome::kRefused && trace_.is_open()) {
-      closed_loop::OperatorAction action;
-      if (nodes::operator_action_of(f, &action)) {
-        trace_.refusal(closed_loop::Refusal{now_us, action, node_->counters().last_command_status});
-      }
-    }
-    // Each command's answer goes out at once: a burst of commands would otherwise fill the node's ring.
-    send_system();
-  }
-  // valve_timeout_ns: lockstep waits for room in a flooded transmit queue (the plant waits for this frame);
-  // real time gives up at once (a late valve command is worse than the next tick's).
-  void send_outputs(const joint::TickOutputs& out, int64_t valve_timeout_ns) {
-    proto::CanFrame f;
-    if (node_->valve_command_frame(out, &f) && plant_->send(f, valve_timeout_ns) != hal::CanStatus::kOk) {
-      ++tx_failures_;
-    }
-    send_system();
-  }
-  void send_system() {
-    proto::CanFrame f;
-    while (node_->pop_tx(&f)) {
-      if (system_->send(f, 0) != hal::CanStatus::kOk) {
-        ++tx_failures_;
-        continue;
-      }
-      const uint8_t command = proto::command_of(f.id);
-      if (command == proto::Heartbeat::kCommand) ++sent_heartbeats_;
-      if (command == proto::TelemetryState::kCommand || command == proto::TelemetryControl::kCommand) {
-        ++sent_telemetry_;
-      }
-      ++sent_system_;
-    }
+  // One inner tick of the board and its MPC context (synchronously: the next tick takes the result) and its
+  // background (parameter storage).
+  void tick() {
+    app_->inner_tick();
+    if (port_->take_mpc_request()) app_->mpc_work();
+    app_->background();
   }
   void print_counters() const {
-    const joint::JointNodeCounters& c = node_->counters();
-    const joint::ControllerStatus& s = node_->controller().status();
+    const joint::JointNodeCounters& c = app_->node().counters();
+    const joint::ControllerStatus& s = app_->node().controller().status();
+    const nodes::LinuxPortCounters& p = port_->counters();
+    const fw::app::AppStats& a = app_->stats();
     std::fprintf(stderr,
                  "[controller] ticks %u, frames %u, accepted %u, refused %u, malformed %u, unknown %u, ignored %u, "
                  "wrong bus %u, params %u (refused %u), acks %u, odd stops %u, tx overflow %u, tx failed %llu, "
                  "overruns %u; state %s, "
                  "faults 0x%03x; system rx %llu (socket dropped %u), plant rx %llu (socket dropped %u), "
-                 "system tx %llu (heartbeat %llu, telemetry %llu)\n",
+                 "system tx %llu (heartbeat %llu, telemetry %llu); "
+                 "app: stored params %s, restored %u, stores %u (failed %u), param frames held %u, "
+                 "mpc requests %u (overruns %u), tick overruns %u, clock steps back %llu, "
+                 "work ns: tick max %u, mpc median %u max %u\n",
                  c.ticks, c.frames_received, c.commands_accepted, c.commands_refused, c.malformed_frames,
                  c.unknown_frames, c.ignored_frames, c.wrong_bus_frames, c.param_requests, c.param_refused,
-                 c.acks_sent, c.odd_emergency_stops, c.tx_overflows, static_cast<unsigned long long>(tx_failures_), c.overruns,
-                 joint::to_string(s.state), static_cast<unsigned>(s.latched_faults),
-                 static_cast<unsigned long long>(system_received_), system_->error_counters().rx_overflows,
-                 static_cast<unsigned long long>(plant_received_), plant_->error_counters().rx_overflows,
-                 static_cast<unsigned long long>(sent_system_), static_cast<unsigned long long>(sent_heartbeats_),
-                 static_cast<unsigned long long>(sent_telemetry_));
+                 c.acks_sent, c.odd_emergency_stops, c.tx_overflows, static_cast<unsigned long long>(p.send_failures),
+                 c.overruns, joint::to_string(s.state), static_cast<unsigned>(s.latched_faults),
+                 static_cast<unsigned long long>(p.system_received), system_->error_counters().rx_overflows,
+                 static_cast<unsigned long long>(p.plant_received), plant_->error_counters().rx_overflows,
+                 static_cast<unsigned long long>(p.system_sent), static_cast<unsigned long long>(p.heartbeats_sent),
+                 static_cast<unsigned long long>(p.telemetry_sent), stored_params_name(app_->stored_params()),
+                 a.params_restored, a.param_stores, a.param_store_failures, a.param_frames_deferred, a.mpc_requests,
+                 a.mpc_overruns, a.tick_overruns, static_cast<unsigned long long>(p.clock_steps_back),
+                 a.tick_work_max, a.mpc_work.median(), a.mpc_work.max());
   }
 
   const Options& o_;
-  joint::JointNode* node_;
+  fw::app::JointApp* app_;
+  nodes::LinuxPort* port_;
   hal::SocketCanBus* system_;
   hal::SocketCanBus* plant_;
   nodes::TraceWriter trace_;
-  uint64_t tx_failures_ = 0;
-  uint64_t system_received_ = 0;
-  uint64_t plant_received_ = 0;
-  uint64_t sent_system_ = 0;
-  uint64_t sent_heartbeats_ = 0;
-  uint64_t sent_telemetry_ = 0;
 };
 
 int ControllerNode::run_lockstep() {
@@ -230,15 +230,11 @@ int ControllerNode::run_lockstep() {
     std::fprintf(stderr, "softjoint_controller_node: %s\n", error.c_str());
     return 1;
   }
-  std::vector<proto::CanFrame> pending;  // system frames waiting for the next tick's time
-  pending.reserve(64);
   bool ticked = false;
   pollfd fds[2] = {{system_->native_handle(), POLLIN, 0}, {plant_->native_handle(), POLLIN, 0}};
   hal::MonotonicClock clock;
   int64_t last_tick_ns = clock.now_ns();
-  uint64_t last_tick_us = 0;
   bool flushed = false;
-  proto::CanFrame f;
   while (!g_stop) {
     if (o_.spin) {
       // Busy-wait, but still flush the trace once the bus has been quiet for a while.
@@ -252,31 +248,22 @@ int ControllerNode::run_lockstep() {
       if (r == 0) trace_.flush();  // idle: the plant node may be waiting to merge the trace
     }
     report_if_asked();
-    while (receive_system(&f)) pending.push_back(f);
-    while (receive_plant(&f)) {
-      node_->on_plant_frame(f);
-      uint32_t seq = 0, time_us = 0;
-      if (!node_->take_lockstep_tick(&seq, &time_us)) continue;
-      // Everything the operator sent before this tick is in the system socket by now (bus_endpoint.hpp).
-      while (receive_system(&f)) pending.push_back(f);
-      const uint64_t now_us = time_us;
-      for (const proto::CanFrame& p : pending) handle_system(p, now_us);
-      pending.clear();
-      const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
-      send_outputs(out, 2000000000);
-      trace_.row(nodes::trace_row(now_us, node_->controller().status(), out));
+    port_->pump();
+    // One inner tick per lockstep_tick, at its time; the system-bus frames pumped before it (everything the
+    // operator sent before this tick, bus_endpoint.hpp) are applied in it.
+    while (port_->lockstep_ticks_queued() > 0) {
+      tick();
+      trace_.row(nodes::trace_row(app_->last_tick_us(), app_->node().controller().status(), app_->last_outputs()));
       ticked = true;
       flushed = false;
       last_tick_ns = clock.now_ns();
-      last_tick_us = now_us;
     }
     if (ticked && o_.tick_timeout_s > 0 &&
         static_cast<double>(clock.now_ns() - last_tick_ns) * 1e-9 > o_.tick_timeout_s) {
       trace_.close();
       std::fprintf(stderr, "[controller] no lockstep tick for %.2f s: on its own clock from t = %.3f s\n",
-                   o_.tick_timeout_s, static_cast<double>(last_tick_us) * 1e-6);
-      for (const proto::CanFrame& p : pending) handle_system(p, last_tick_us);
-      return run_realtime(last_tick_us);
+                   o_.tick_timeout_s, static_cast<double>(app_->last_tick_us()) * 1e-6);
+      return run_realtime(app_->last_tick_us());
     }
     if (ticked && o_.idle_exit_s > 0 &&
         static_cast<double>(clock.now_ns() - last_tick_ns) * 1e-9 > o_.idle_exit_s) {
@@ -306,27 +293,20 @@ int ControllerNode::run_realtime(uint64_t start_us) {
   const int64_t start_ns = clock.now_ns();
   const int64_t end_ns = o_.duration_s > 0 ? start_ns + static_cast<int64_t>(o_.duration_s * 1e9) : INT64_MAX;
   int64_t deadline = start_ns;
-  proto::CanFrame f;
+  port_->start_clock_at(start_us);  // the board's time goes on from here
   while (!g_stop) {
     deadline += kPeriod_ns;
     if (deadline > end_ns) break;
     hal::sleep_until_ns(deadline);
-    const int64_t wake = clock.now_ns();
-    hist.add(wake - deadline);
-    const uint64_t now_us = start_us + static_cast<uint64_t>((wake - start_ns) / 1000);
+    hist.add(clock.now_ns() - deadline);
     report_if_asked();
-    while (receive_plant(&f)) node_->on_plant_frame(f);
-    while (receive_system(&f)) handle_system(f, now_us);
-    const joint::TickOutputs out = node_->tick(node_->take_tick_inputs(now_us));
-    send_outputs(out, 0);
+    tick();  // JointApp counts a tick that came more than 1.5 periods late as an overrun (heartbeat)
     const int64_t done = clock.now_ns();
-    const bool overrun = done > deadline + kPeriod_ns;
-    if (overrun) {
+    if (done > deadline + kPeriod_ns) {
       hist.add_missed();
       // Skip the cycles already lost instead of running them back to back.
       while (deadline + kPeriod_ns < done) deadline += kPeriod_ns;
     }
-    node_->report_loop_timing(static_cast<float>(done - wake) * 1e-9f, overrun);
   }
   hist.print(stdout);
   std::fflush(stdout);
@@ -360,15 +340,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "softjoint_controller_node: %s\n", joint::to_string(joint::validate(settings)));
     return 2;
   }
-  // The controller holds the MPC's fixed-size matrices: keep it off the stack.
-  auto controller = std::make_unique<joint::JointController>();
-  auto node = std::make_unique<joint::JointNode>(controller.get());
-  const joint::ConfigError ce = node->boot(config, settings);
-  if (ce != joint::ConfigError::kOk) {
-    // The joint still comes up (in fault, kFaultInvalidParameters), as a board would.
-    std::fprintf(stderr, "softjoint_controller_node: configuration refused (%s): %s\n", o.controller_file.c_str(),
-                 closed_loop::describe_config_error(config, ce).c_str());
-  }
+  if (o.mpc != "inline" && o.mpc != "split") return usage();
   hal::SocketCanBus system, plant;
   hal::CanStatus s = system.open(o.system_if.c_str());
   if (s == hal::CanStatus::kOk) s = plant.open(o.plant_if.c_str());
@@ -377,10 +349,30 @@ int main(int argc, char** argv) {
                  o.plant_if.c_str(), hal::to_string(s));
     return 1;
   }
-  if (!o.quiet) {
-    std::fprintf(stderr, "[controller] node %d on %s/%s, %s, config %s\n", o.node, o.system_if.c_str(),
-                 o.plant_if.c_str(), o.realtime ? "real time" : "lockstep", o.controller_file.c_str());
+  nodes::LinuxPortSettings port_settings;
+  port_settings.param_file = o.params;
+  port_settings.plant_node = settings.node_id;
+  // Lockstep waits for room in a flooded transmit queue (the plant waits for the valve command); real time gives
+  // up at once (a late valve command is worse than the next tick's).
+  port_settings.plant_send_timeout_ns = o.realtime ? 0 : 2000000000;
+  hal::MonotonicClock clock;
+  // The port (its frame rings), the controller (the MPC's fixed-size matrices) and the app: off the stack.
+  auto port = std::make_unique<nodes::LinuxPort>(&system, &plant, &clock, port_settings);
+  auto controller = std::make_unique<joint::JointController>();
+  auto app = std::make_unique<fw::app::JointApp>(
+      port.get(), controller.get(), o.mpc == "split" ? fw::app::MpcSchedule::kSplit : fw::app::MpcSchedule::kInline);
+  const joint::ConfigError ce = app->boot(config, settings);
+  if (ce != joint::ConfigError::kOk) {
+    // The joint still comes up (in fault, kFaultInvalidParameters), as a board would.
+    std::fprintf(stderr, "softjoint_controller_node: configuration refused (%s): %s\n", o.controller_file.c_str(),
+                 closed_loop::describe_config_error(config, ce).c_str());
   }
-  ControllerNode runner(o, node.get(), &system, &plant);
+  if (!o.quiet) {
+    std::fprintf(stderr, "[controller] node %d on %s/%s, %s, config %s, mpc %s, params %s (stored %s)\n", o.node,
+                 o.system_if.c_str(), o.plant_if.c_str(), o.realtime ? "real time" : "lockstep",
+                 o.controller_file.c_str(), o.mpc.c_str(), o.params.empty() ? "none" : o.params.c_str(),
+                 stored_params_name(app->stored_params()));
+  }
+  ControllerNode runner(o, app.get(), port.get(), &system, &plant);
   return o.realtime ? runner.run_realtime() : runner.run_lockstep();
 }

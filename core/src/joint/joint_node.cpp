@@ -413,6 +413,7 @@ void JointNode::queue_heartbeat() {
   budget_exhausted_at_heartbeat_ = s.mpc_budget_exhausted;
   m.heartbeat.counter = heartbeat_counter_++;
   m.heartbeat.reset_cause = settings_.reset_cause;
+  m.heartbeat.stored_params = stored_params_;
   overrun_since_heartbeat_ = false;
   queue(m);
 }

@@ -28,6 +28,7 @@ constexpr FieldInfo kHeartbeatFields[] = {
     {"mpc_budget_exhausted", ""},
     {"counter", ""},
     {"reset_cause", ""},
+    {"stored_params", ""},
 };
 constexpr FieldInfo kEmergencyStopFields[] = {
     {"", ""},  // placeholder: C++ has no empty arrays; field_count is 0
@@ -116,7 +117,7 @@ constexpr FieldInfo kLockstepTickFields[] = {
 };
 
 constexpr MessageInfo kInfos[] = {
-    {MessageKind::kHeartbeat, 0x01, "heartbeat", "system", 7, kHeartbeatFields, 0xFF0FFFFFFFFFFFFFu},
+    {MessageKind::kHeartbeat, 0x01, "heartbeat", "system", 8, kHeartbeatFields, 0xFF3FFFFFFFFFFFFFu},
     {MessageKind::kEmergencyStop, 0x02, "emergency_stop", "system", 0, kEmergencyStopFields, 0x0000000000000000u},
     {MessageKind::kArmRequest, 0x03, "arm_request", "system", 1, kArmRequestFields, 0x00000000000000FFu},
     {MessageKind::kSetMode, 0x04, "set_mode", "system", 1, kSetModeFields, 0x00000000000000FFu},
@@ -166,6 +167,7 @@ bool get_field(const Message& message, uint8_t index, double* value) {
         case 4: *value = static_cast<double>((message.heartbeat.mpc_budget_exhausted ? 1.0 : 0.0)); return true;
         case 5: *value = static_cast<double>(message.heartbeat.counter); return true;
         case 6: *value = static_cast<double>(static_cast<uint8_t>(message.heartbeat.reset_cause)); return true;
+        case 7: *value = static_cast<double>(static_cast<uint8_t>(message.heartbeat.stored_params)); return true;
         default: return false;
       }
     case MessageKind::kEmergencyStop:
@@ -327,6 +329,10 @@ bool set_field(Message* message, uint8_t index, double value) {
         case 6:
           if (!integral_in(value, 255.0)) return false;
           message->heartbeat.reset_cause = static_cast<ResetCause>(static_cast<uint8_t>(value));
+          return true;
+        case 7:
+          if (!integral_in(value, 255.0)) return false;
+          message->heartbeat.stored_params = static_cast<StoredParams>(static_cast<uint8_t>(value));
           return true;
         default: return false;
       }

@@ -71,6 +71,11 @@ EncodeStatus encode(uint8_t node, const Heartbeat& message, CanFrame* out) {
     if (raw >= kResetCauseCount) return EncodeStatus::kOutOfRange;
     detail::put_bits(&payload, 50, 2, raw);
   }
+  {
+    const uint64_t raw = static_cast<uint8_t>(message.stored_params);
+    if (raw >= kStoredParamsCount) return EncodeStatus::kOutOfRange;
+    detail::put_bits(&payload, 52, 2, raw);
+  }
   detail::store_frame(make_id(node, Heartbeat::kCommand), payload, out);
   return EncodeStatus::kOk;
 }
@@ -105,6 +110,11 @@ DecodeStatus decode(const CanFrame& frame, uint8_t expected_node, Heartbeat* out
     const uint64_t raw = detail::get_bits(payload, 50, 2);
     if (raw >= kResetCauseCount) return DecodeStatus::kOutOfRange;
     value.reset_cause = static_cast<ResetCause>(raw);
+  }
+  {
+    const uint64_t raw = detail::get_bits(payload, 52, 2);
+    if (raw >= kStoredParamsCount) return DecodeStatus::kOutOfRange;
+    value.stored_params = static_cast<StoredParams>(raw);
   }
   *out = value;
   return DecodeStatus::kOk;

@@ -20,14 +20,24 @@ joint::ConfigError JointApp::boot(const joint::ControllerConfig& config, const j
                                            node_.controller().config().mpc_period_ticks * kTargetCoreHz);
   if (e != joint::ConfigError::kOk) return e;
   ParameterRecord record;
-  if (port_->load_parameters(&record)) {
-    const int n = record.count < ParameterRecord::kCapacity ? record.count : ParameterRecord::kCapacity;
-    for (int i = 0; i < n; ++i) {
-      if (node_.set_param(record.entries[i].id, record.entries[i].value) == protocol::ParamStatus::kOk) {
-        ++stats_.params_restored;
+  switch (port_->load_parameters(&record)) {
+    case StoredRecord::kNone: stored_params_ = protocol::StoredParams::kNone; break;
+    case StoredRecord::kRefused: stored_params_ = protocol::StoredParams::kRefused; break;
+    case StoredRecord::kLoaded: {
+      const int n = record.count < 0                            ? 0
+                    : record.count < ParameterRecord::kCapacity ? record.count
+                                                                : ParameterRecord::kCapacity;
+      for (int i = 0; i < n; ++i) {
+        if (node_.set_param(record.entries[i].id, record.entries[i].value) == protocol::ParamStatus::kOk) {
+          ++stats_.params_restored;
+        }
       }
+      stored_params_ = static_cast<int>(stats_.params_restored) == n ? protocol::StoredParams::kApplied
+                                                                    : protocol::StoredParams::kPartlyApplied;
+      break;
     }
   }
+  node_.report_stored_params(stored_params_);
   return e;
 }
 
@@ -63,8 +73,9 @@ void JointApp::drain_system_frames(uint64_t now_us) {
       return;
     }
     const uint32_t refused_before = node_.counters().param_refused;
-    node_.on_system_frame(f, now_us);
+    const joint::FrameOutcome outcome = node_.on_system_frame(f, now_us);
     note_param_set(f, refused_before);
+    port_->system_frame_handled(f, outcome, now_us);
     send_system_frames();  // each command's answer at once: a burst would otherwise fill the node's ring
   }
 }
@@ -125,9 +136,12 @@ void JointApp::inner_tick() {
   }
 
   joint::MpcRequest request;
-  const joint::TickOutputs out = node_.tick_split(in, arrived ? &result : nullptr, &request);
+  const joint::TickOutputs out = schedule_ == MpcSchedule::kInline
+                                     ? node_.tick(in)
+                                     : node_.tick_split(in, arrived ? &result : nullptr, &request);
+  last_outputs_ = out;
   if (out.mpc_ran) ++stats_.mpc_applied;
-  if (out.mpc_requested) {
+  if (out.mpc_requested && schedule_ == MpcSchedule::kSplit) {
     if (mailbox_.post(request)) {
       ++stats_.mpc_requests;
       port_->request_mpc();
@@ -143,10 +157,13 @@ void JointApp::inner_tick() {
   ++stats_.ticks;
   stats_.tick_work_total += work;
   if (work > stats_.tick_work_max) stats_.tick_work_max = work;
-  // Telemetry's solve time is that of the MPC step whose result this tick applied.
+  // Telemetry's solve time is that of the MPC step whose result this tick applied (inline: the whole tick's).
+  const bool inline_mpc = schedule_ == MpcSchedule::kInline;
+  if (inline_mpc && out.mpc_ran) stats_.mpc_work.add(work);
+  const uint32_t solve_work = inline_mpc ? work : mpc_work_units;
   const uint32_t per_s = port_->work_per_second();
   const float compute_s = per_s == 0 ? 0.0f
-                                     : static_cast<float>(out.mpc_ran ? mpc_work_units : work) /
+                                     : static_cast<float>(out.mpc_ran ? solve_work : work) /
                                            static_cast<float>(per_s);
   node_.report_loop_timing(compute_s, overrun);
 }

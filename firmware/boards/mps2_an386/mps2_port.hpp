@@ -34,10 +34,10 @@ class Mps2Port final : public fw::app::BoardPort {
     ++kicks_;
     watchdog::kick();
   }
-  bool load_parameters(fw::app::ParameterRecord* record) override {
-    if (!stored_) return false;
+  fw::app::StoredRecord load_parameters(fw::app::ParameterRecord* record) override {
+    if (!stored_) return fw::app::StoredRecord::kNone;
     *record = record_;
-    return true;
+    return fw::app::StoredRecord::kLoaded;
   }
   bool store_parameters(const fw::app::ParameterRecord& record) override {
     record_ = record;

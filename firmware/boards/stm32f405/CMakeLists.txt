@@ -12,11 +12,11 @@ foreach(variant stm32f405 stm32f405_qemu)
   softjoint_project_warnings(softjoint_board_${variant})
 endforeach()
 
-# The drivers' arithmetic and encodings (bit timing, DAC mapping, ADC scaling, IMU conversion, IWDG, timers,
-# parameter record): no registers, also compiled for the host by tests/unit/stm32f405_drivers.
+# The drivers' arithmetic and encodings (bit timing, DAC mapping, ADC scaling, IMU conversion, IWDG, timers):
+# no registers, also compiled for the host by tests/unit/stm32f405_drivers.
 add_library(softjoint_stm32f405_portable STATIC
   portable/can_bit_timing.cpp portable/valve_dac_map.cpp portable/pressure_scale.cpp
-  portable/icm42688_convert.cpp portable/iwdg_config.cpp portable/param_record.cpp portable/timer_division.cpp)
+  portable/icm42688_convert.cpp portable/iwdg_config.cpp portable/timer_division.cpp)
 target_include_directories(softjoint_stm32f405_portable PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/portable
                            ${PROJECT_SOURCE_DIR}/hal/include)
 target_link_libraries(softjoint_stm32f405_portable PUBLIC softjoint_core)
@@ -27,7 +27,8 @@ softjoint_project_warnings(softjoint_stm32f405_portable)
 add_library(softjoint_stm32f405_drivers STATIC
   gpio.cpp timers.cpp bxcan.cpp valve_dac.cpp pressure_adc.cpp imu_spi.cpp watchdog.cpp param_flash.cpp)
 target_include_directories(softjoint_stm32f405_drivers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(softjoint_stm32f405_drivers PUBLIC softjoint_stm32f405_portable softjoint_fw_common)
+# param_flash.cpp stores firmware/app's parameter record.
+target_link_libraries(softjoint_stm32f405_drivers PUBLIC softjoint_stm32f405_portable softjoint_fw_app softjoint_fw_common)
 softjoint_project_warnings(softjoint_stm32f405_drivers)
 
 # The product image: JointApp (firmware/app) on this board's port; ./softjoint flash writes it.

@@ -61,11 +61,11 @@ int main() {
   out.value("watchdog_status", static_cast<uint32_t>(board::watchdog::start(fw::app::kWatchdogTimeout_us, &iwdg)));
   out.value("watchdog_reload", iwdg.reload);
 
-  board::ParamEntry entries[board::kMaxParamEntries];
+  fw::app::ParameterEntry entries[fw::app::kMaxParamEntries];
   size_t count = 0;
-  g_params.load(protocol::kParamSchemaVersion, entries, board::kMaxParamEntries, &count);
+  g_params.load(protocol::kParamSchemaVersion, entries, fw::app::kMaxParamEntries, &count);
   out.value("param_load_record_status", static_cast<uint32_t>(g_params.record_status()));
-  const board::ParamEntry one[1] = {{2, 100.0f}};
+  const fw::app::ParameterEntry one[1] = {{2, 100.0f}};
   out.value("param_save_status", static_cast<uint32_t>(g_params.save(protocol::kParamSchemaVersion, one, 1)));
   out.line("absent_hw_check done");
   fw::semihosting::exit(0);

@@ -83,14 +83,14 @@ const char* to_string(ParamFlashStatus status) {
   return "unknown";
 }
 
-ParamFlashStatus ParamFlash::load(uint16_t schema, ParamEntry* entries, size_t capacity, size_t* count) {
+ParamFlashStatus ParamFlash::load(uint16_t schema, ParameterEntry* entries, size_t capacity, size_t* count) {
   const auto* sector = reinterpret_cast<const uint8_t*>(kSectorAddress);
-  record_status_ = decode_param_record(sector, kMaxParamRecordBytes, schema, entries, capacity, count);
+  record_status_ = decode_param_record(sector, fw::app::kMaxParamRecordBytes, schema, entries, capacity, count);
   return record_status_ == ParamRecordStatus::kOk ? ParamFlashStatus::kOk : ParamFlashStatus::kRecord;
 }
 
-ParamFlashStatus ParamFlash::save(uint16_t schema, const ParamEntry* entries, size_t count) {
-  alignas(4) uint8_t record[kMaxParamRecordBytes];
+ParamFlashStatus ParamFlash::save(uint16_t schema, const ParameterEntry* entries, size_t count) {
+  alignas(4) uint8_t record[fw::app::kMaxParamRecordBytes];
   size_t size = 0;
   record_status_ = encode_param_record(schema, entries, count, record, sizeof record, &size);
   if (record_status_ != ParamRecordStatus::kOk) return ParamFlashStatus::kRecord;

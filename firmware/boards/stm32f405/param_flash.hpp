@@ -1,7 +1,7 @@
 #pragma once
 // Parameter storage in flash sector 11 (0x080E0000, 128 KiB; RM0090 3.3 table 5), which the linker script keeps
-// out of the image (FLASH is 896 KiB). The record format is portable/param_record.hpp: magic, schema version,
-// length, payload, CRC-32.
+// out of the image (FLASH is 896 KiB). The record format is firmware/app's param_record.hpp (shared with the Linux
+// controller node's parameter file): magic, schema version, length, payload, CRC-32.
 //
 // save(): unlock (FLASH_KEYR), sector erase, word-by-word programming (PSIZE x32, 2.7..3.6 V), lock, flush the
 // data cache, read back and compare. The erase takes ~1 s typical and up to 2 s (DS8626, 128 KiB sector at x32),
@@ -13,9 +13,12 @@
 #include <cstddef>
 #include <cstdint>
 
-#include "param_record.hpp"
+#include "softjoint_fw/app/param_record.hpp"
 
 namespace softjoint::board {
+
+using fw::app::ParameterEntry;
+using fw::app::ParamRecordStatus;
 
 enum class ParamFlashStatus : uint8_t {
   kOk = 0,
@@ -35,8 +38,8 @@ class ParamFlash {
   static constexpr uint32_t kSectorBytes = 128U * 1024U;
 
   // Decodes the record at the sector's start against schema.
-  ParamFlashStatus load(uint16_t schema, ParamEntry* entries, size_t capacity, size_t* count);
-  ParamFlashStatus save(uint16_t schema, const ParamEntry* entries, size_t count);
+  ParamFlashStatus load(uint16_t schema, ParameterEntry* entries, size_t capacity, size_t* count);
+  ParamFlashStatus save(uint16_t schema, const ParameterEntry* entries, size_t count);
   ParamRecordStatus record_status() const { return record_status_; }
 
  private:

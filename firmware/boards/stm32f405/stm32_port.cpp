@@ -32,28 +32,22 @@ void Stm32Port::request_mpc() { reg(0xE000ED04U) = 1U << 28; }  // ICSR.PENDSVSE
 
 void Stm32Port::kick_watchdog() { watchdog::kick(); }
 
-bool Stm32Port::load_parameters(fw::app::ParameterRecord* record) {
-  ParamEntry entries[kMaxParamEntries];
+fw::app::StoredRecord Stm32Port::load_parameters(fw::app::ParameterRecord* record) {
   size_t count = 0;
-  last_param_status_ = d_.params->load(protocol::kParamSchemaVersion, entries, kMaxParamEntries, &count);
-  if (last_param_status_ != ParamFlashStatus::kOk) return false;
-  record->count = 0;
-  for (size_t i = 0; i < count && record->count < fw::app::ParameterRecord::kCapacity; ++i) {
-    record->entries[record->count].id = entries[i].id;
-    record->entries[record->count].value = entries[i].value;
-    ++record->count;
+  last_param_status_ =
+      d_.params->load(protocol::kParamSchemaVersion, record->entries, fw::app::kMaxParamEntries, &count);
+  if (last_param_status_ == ParamFlashStatus::kOk) {
+    record->count = static_cast<int>(count);
+    return fw::app::StoredRecord::kLoaded;
   }
-  return true;
+  // An erased sector is a first boot; anything else there is a refused record (boot status: record_status()).
+  return d_.params->record_status() == ParamRecordStatus::kErased ? fw::app::StoredRecord::kNone
+                                                                  : fw::app::StoredRecord::kRefused;
 }
 
 bool Stm32Port::store_parameters(const fw::app::ParameterRecord& record) {
-  ParamEntry entries[kMaxParamEntries];
-  size_t count = 0;
-  for (int i = 0; i < record.count && count < kMaxParamEntries; ++i, ++count) {
-    entries[count].id = record.entries[i].id;
-    entries[count].value = record.entries[i].value;
-  }
-  last_param_status_ = d_.params->save(protocol::kParamSchemaVersion, entries, count);
+  const size_t count = record.count < 0 ? 0 : static_cast<size_t>(record.count);
+  last_param_status_ = d_.params->save(protocol::kParamSchemaVersion, record.entries, count);
   return last_param_status_ == ParamFlashStatus::kOk;
 }
 

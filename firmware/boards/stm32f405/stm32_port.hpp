@@ -37,7 +37,7 @@ class Stm32Port final : public fw::app::BoardPort {
   bool send_plant_frame(const protocol::CanFrame& frame) override;
   void request_mpc() override;
   void kick_watchdog() override;
-  bool load_parameters(fw::app::ParameterRecord* record) override;
+  fw::app::StoredRecord load_parameters(fw::app::ParameterRecord* record) override;
   bool store_parameters(const fw::app::ParameterRecord& record) override;
   uint32_t work_counter() override;
   uint32_t work_per_count() override;

@@ -13,3 +13,6 @@ softjoint_add_unit_test(NAME test_fw_app
           ${fw_app}/src/joint_app.cpp ${fw_app}/src/work_stats.cpp ${generated}
   LIBS softjoint_closed_loop)
 target_include_directories(test_fw_app PRIVATE ${fw_app}/include)
+# The parameter record every board stores (flash sector, the Linux node's file): encoding, CRC, refusals.
+softjoint_add_unit_test(NAME test_fw_param_record SOURCES param_record_test.cpp ${fw_app}/src/param_record.cpp)
+target_include_directories(test_fw_param_record PRIVATE ${fw_app}/include)

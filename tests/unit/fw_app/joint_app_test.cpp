@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <deque>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "softjoint/protocol/messages.hpp"
 #include "softjoint/protocol/param_table.hpp"
@@ -40,16 +43,20 @@ class FakePort final : public BoardPort {
   }
   void request_mpc() override { ++mpc_requests; }
   void kick_watchdog() override { ++kicks; }
-  bool load_parameters(ParameterRecord* r) override {
-    if (!has_stored) return false;
+  StoredRecord load_parameters(ParameterRecord* r) override {
+    if (refuse_stored) return StoredRecord::kRefused;
+    if (!has_stored) return StoredRecord::kNone;
     *r = stored;
-    return true;
+    return StoredRecord::kLoaded;
   }
   bool store_parameters(const ParameterRecord& r) override {
     stored = r;
     has_stored = true;
     ++stores;
     return true;
+  }
+  void system_frame_handled(const proto::CanFrame& f, joint::FrameOutcome outcome, uint64_t) override {
+    handled.emplace_back(f, outcome);
   }
   uint32_t work_counter() override { return counter += 10; }  // every read 10 counts later
   uint32_t work_per_count() override { return 4; }
@@ -69,6 +76,8 @@ class FakePort final : public BoardPort {
   std::deque<proto::CanFrame> system_in, plant_in, system_out, plant_out;
   ParameterRecord stored;
   bool has_stored = false;
+  bool refuse_stored = false;
+  std::vector<std::pair<proto::CanFrame, joint::FrameOutcome>> handled;
   uint32_t counter = 0;
 };
 
@@ -337,6 +346,115 @@ TEST_F(JointAppTest, StoredParametersAreAppliedAtBoot) {
   ASSERT_TRUE(app_.node().get_param(proto::param_id::kTelemetryRateHz, &v));
   EXPECT_EQ(v, 20.0f);
   EXPECT_EQ(app_.stats().params_restored, 1u);
+  tick();
+  proto::Heartbeat hb;
+  ASSERT_TRUE(sent(&hb));
+  EXPECT_EQ(hb.stored_params, proto::StoredParams::kPartlyApplied);
+}
+
+TEST_F(JointAppTest, EveryHeartbeatSaysWhatBecameOfTheStoredParameters) {
+  struct Case {
+    bool stored, refused;
+    proto::StoredParams expected;
+    float telemetry_rate_hz;
+  };
+  const float default_rate = static_cast<float>(joint::JointNodeSettings{}.telemetry_rate_hz);
+  for (const Case c : {Case{false, false, proto::StoredParams::kNone, default_rate},
+                       Case{true, false, proto::StoredParams::kApplied, 20.0f},
+                       Case{true, true, proto::StoredParams::kRefused, default_rate}}) {
+    FakePort port;
+    port.has_stored = c.stored;
+    port.refuse_stored = c.refused;
+    port.stored.count = 1;
+    port.stored.entries[0] = {proto::param_id::kTelemetryRateHz, 20.0f};
+    auto controller = std::make_unique<joint::JointController>();
+    JointApp app(&port, controller.get());
+    joint::ControllerConfig config;
+    default_controller_config(&config);
+    ASSERT_EQ(app.boot(config, joint::JointNodeSettings{}), joint::ConfigError::kOk);
+    EXPECT_EQ(app.stored_params(), c.expected);
+    float v = 0.0f;
+    ASSERT_TRUE(app.node().get_param(proto::param_id::kTelemetryRateHz, &v));
+    EXPECT_EQ(v, c.telemetry_rate_hz);  // refused: the defaults
+    int heartbeats = 0;
+    for (int i = 0; i < 250; ++i) {  // 250 ms: three heartbeats
+      port.now += 1000;
+      app.inner_tick();
+    }
+    for (const proto::CanFrame& f : port.system_out) {
+      proto::Heartbeat hb;
+      if (proto::decode(f, kNode, &hb) != proto::DecodeStatus::kOk) continue;
+      ++heartbeats;
+      EXPECT_EQ(hb.stored_params, c.expected);
+    }
+    EXPECT_GE(heartbeats, 2);
+  }
+}
+
+// The host board's schedule: the due step is solved inside the tick and applied at once, exactly as
+// JointController::tick does it (the in-process closed loop), with the mailbox never used.
+TEST_F(JointAppTest, TheInlineScheduleIsTheCombinedTickBitForBit) {
+  FakePort port;
+  auto controller = std::make_unique<joint::JointController>();
+  JointApp app(&port, controller.get(), MpcSchedule::kInline);
+  auto reference = std::make_unique<joint::JointController>();
+  joint::ControllerConfig config;
+  default_controller_config(&config);
+  ASSERT_EQ(app.boot(config, joint::JointNodeSettings{}), joint::ConfigError::kOk);
+  ASSERT_EQ(reference->configure(config), joint::ConfigError::kOk);
+  port.sensors = port_.sensors;
+  port.sensors.pressure_fresh = port.sensors.imu_fresh = true;
+  port.sensors.pressure_kPa[0] = port.sensors.pressure_kPa[1] = 20.0f;
+  port.sensors.imu.accel_y_m_per_s2 = 9.80665f;
+  proto::ArmRequest arm;
+  arm.action = proto::ArmAction::kArm;
+  proto::SetMode mode;
+  mode.mode = proto::ControlMode::kMpc;
+  int mpc_ticks = 0;
+  for (int k = 1; k <= 200; ++k) {
+    port.now = static_cast<uint64_t>(k) * 1000u;
+    if (k == 20) {
+      port.system_in.push_back(frame(arm));
+      port.system_in.push_back(frame(mode));
+      ASSERT_EQ(reference->arm(port.now), joint::CommandStatus::kAccepted);
+      ASSERT_EQ(reference->set_mode(static_cast<uint8_t>(joint::ControlMode::kPositionStiffnessMpc), port.now),
+                joint::CommandStatus::kAccepted);
+    }
+    joint::TickInputs in;
+    in.now_us = port.now;
+    in.pressure_fresh = in.imu_fresh = true;
+    in.pressure_kPa[0] = in.pressure_kPa[1] = 20.0f;
+    in.imu = port.sensors.imu;
+    app.inner_tick();
+    const joint::TickOutputs expected = reference->tick(in);
+    const joint::TickOutputs& got = app.last_outputs();
+    ASSERT_EQ(std::memcmp(got.valve_command, expected.valve_command, sizeof expected.valve_command), 0) << k;
+    ASSERT_EQ(std::memcmp(got.desired_pressure_kPa, expected.desired_pressure_kPa,
+                          sizeof expected.desired_pressure_kPa), 0) << k;
+    ASSERT_EQ(got.mpc_ran, expected.mpc_ran) << k;
+    if (got.mpc_ran) ++mpc_ticks;
+    EXPECT_FALSE(app.mailbox().busy());
+  }
+  EXPECT_GT(mpc_ticks, 10);
+  EXPECT_EQ(port.mpc_requests, 0);
+  EXPECT_EQ(app.stats().mpc_work.count(), static_cast<uint32_t>(mpc_ticks));
+  EXPECT_EQ(app.node().controller().status().state, reference->status().state);
+  EXPECT_EQ(app.node().controller().status().latched_faults, reference->status().latched_faults);
+}
+
+TEST_F(JointAppTest, ThePortHearsTheVerdictOnEverySystemFrame) {
+  boot();
+  proto::ArmRequest arm;
+  arm.action = proto::ArmAction::kArm;
+  port_.system_in.push_back(frame(arm));  // refused: booting or no fresh sensors yet? either way a verdict
+  proto::CanFrame garbage;
+  garbage.id = static_cast<uint32_t>(kNode) << 5 | proto::Setpoint::kCommand;
+  garbage.dlc = 2;
+  port_.system_in.push_back(garbage);
+  tick();
+  ASSERT_EQ(port_.handled.size(), 2u);
+  EXPECT_EQ(port_.handled[0].first.id, frame(arm).id);
+  EXPECT_EQ(port_.handled[1].second, joint::FrameOutcome::kMalformed);
 }
 
 }  // namespace

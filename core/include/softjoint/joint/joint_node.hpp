@@ -120,6 +120,8 @@ class JointNode {
   // solve ran in it; 0 in a telemetry period without one) and whether its deadline was missed (the heartbeat's
   // loop_overrun, until it is sent).
   void report_loop_timing(float last_tick_compute_s, bool overrun);
+  // What the board did with its stored parameters at boot (the heartbeat's stored_params, in every heartbeat).
+  void report_stored_params(protocol::StoredParams stored) { stored_params_ = stored; }
 
   // The valve_command frame for a tick's outputs (plant I/O bus). False if the codec refused it (NaN).
   bool valve_command_frame(const TickOutputs& outputs, protocol::CanFrame* frame) const;
@@ -183,6 +185,7 @@ class JointNode {
   uint64_t next_telemetry_us_ = 0;
   bool restart_telemetry_ = false;  // a telemetry rate set: the telemetry schedule starts again at the next tick
   uint8_t heartbeat_counter_ = 0;
+  protocol::StoredParams stored_params_ = protocol::StoredParams::kNone;
   bool overrun_since_heartbeat_ = false;
   uint32_t budget_exhausted_at_heartbeat_ = 0;  // ControllerStatus::mpc_budget_exhausted when the last heartbeat went
   float last_compute_s_ = 0.0f;

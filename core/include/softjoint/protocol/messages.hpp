@@ -29,6 +29,15 @@ enum class ResetCause : uint8_t {
 };
 inline constexpr uint8_t kResetCauseCount = 2;
 
+// What the joint did at boot with its stored parameters (heartbeat): none stored (first boot: the defaults), all applied, the record refused (bad CRC, another schema version, malformed: the defaults), or some entries refused by the table or the controller (the rest applied)
+enum class StoredParams : uint8_t {
+  kNone = 0,
+  kApplied = 1,
+  kRefused = 2,
+  kPartlyApplied = 3,
+};
+inline constexpr uint8_t kStoredParamsCount = 4;
+
 // Controller selected by set_mode
 enum class ControlMode : uint8_t {
   kVent = 0,
@@ -149,6 +158,7 @@ struct Heartbeat {
   bool mpc_budget_exhausted = false;  // an MPC solve ran out of its work budget since the last heartbeat (its plan: the best feasible one)
   uint8_t counter = 0;  // 0..255, wraps at 256
   ResetCause reset_cause = ResetCause::kPowerOn;  // why the processor last started, the same in every heartbeat until the next reset
+  StoredParams stored_params = StoredParams::kNone;  // the stored parameters at boot (refused: the defaults run), the same in every heartbeat until the next boot
 };
 
 // Vent both bladders now and latch the emergency_stop fault. Bus system, sent by operator.

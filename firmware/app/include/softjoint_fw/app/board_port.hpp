@@ -19,7 +19,9 @@
 #include <cstdint>
 
 #include "softjoint/estimation/imu_sample.hpp"
+#include "softjoint/joint/joint_node.hpp"
 #include "softjoint/protocol/can_frame.hpp"
+#include "softjoint_fw/app/param_record.hpp"
 
 namespace softjoint::fw::app {
 
@@ -31,16 +33,11 @@ struct SensorReadings {
   estimation::ImuSample imu;
 };
 
-// The persisted parameters as (id, value) pairs of the bus's parameter table (protocol/param_table.hpp). The
-// board adds what its medium needs (the stm32f405: a flash sector with a CRC and protocol::kParamSchemaVersion).
-struct ParameterEntry {
-  uint16_t id = 0;
-  float value = 0.0f;
-};
-struct ParameterRecord {
-  static constexpr int kCapacity = 32;
-  int count = 0;
-  ParameterEntry entries[kCapacity];
+// What load_parameters() found.
+enum class StoredRecord : uint8_t {
+  kNone = 0,  // nothing stored (first boot, an erased sector, no file): the defaults
+  kLoaded,    // a valid record, in *record
+  kRefused,   // something stored but refused (bad CRC, another schema version, malformed): the defaults
 };
 
 class BoardPort {
@@ -68,8 +65,9 @@ class BoardPort {
   // Called once per inner tick that ran to the end.
   virtual void kick_watchdog() = 0;
 
-  // Parameter storage. load: false if there is no valid record (the defaults stay). store: false on failure.
-  virtual bool load_parameters(ParameterRecord* record) = 0;
+  // Parameter storage (the record of param_record.hpp on the board's medium). load: *record is filled only when
+  // it returns kLoaded; a refusal is the board's to explain (its log, a status word). store: false on failure.
+  virtual StoredRecord load_parameters(ParameterRecord* record) = 0;
   virtual bool store_parameters(const ParameterRecord& record) = 0;
 
   // A free-running counter to measure work with: differences of two reads (wrap-safe in uint32) times
@@ -78,6 +76,14 @@ class BoardPort {
   virtual uint32_t work_per_count() = 0;
   // Work units per second (for the telemetry's solve time): 1e9 on mps2 under -icount shift=0, the core clock.
   virtual uint32_t work_per_second() = 0;
+
+  // Told after each system-bus frame the inner tick handed to the node, with the node's verdict (a host board's
+  // trace records the refusals). Nothing to do on a board.
+  virtual void system_frame_handled(const protocol::CanFrame& frame, joint::FrameOutcome outcome, uint64_t now_us) {
+    (void)frame;
+    (void)outcome;
+    (void)now_us;
+  }
 
  protected:
   BoardPort() = default;

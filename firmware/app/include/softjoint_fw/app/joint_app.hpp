@@ -24,6 +24,13 @@
 // the budget or than the MPC period at kTargetCoreHz (counting one instruction per cycle) are counted too: both
 // must stay 0.
 //
+// MPC schedule: kSplit is the boards' (above). kInline solves a due step inside the inner tick and applies it at
+// once (JointNode::tick, JointController::tick): the in-process closed loop's schedule, which a host board in
+// lockstep runs to stay bit-identical to it; a solve's work then counts with its tick, the mailbox stays idle.
+//
+// Stored parameters: boot() applies the record the port loaded, entry by entry through JointNode::set_param (the
+// bus's checks), and every heartbeat reports the outcome (stored_params: none, applied, refused, partly_applied).
+//
 // Parameter frames (param_request) are held back while an MPC solve is in flight, because a parameter set
 // reconfigures the controller (JointController::configure must not run under a solve).
 
@@ -59,11 +66,13 @@ struct AppStats {
   WorkStats mpc_work;                // work per MPC solve
 };
 
+enum class MpcSchedule : uint8_t { kSplit = 0, kInline };
+
 class JointApp {
  public:
   // The port and the controller (static storage, it holds the MPC's matrices) must outlive the app.
-  JointApp(BoardPort* port, joint::JointController* controller)
-      : port_(port), controller_(controller), node_(controller) {}
+  JointApp(BoardPort* port, joint::JointController* controller, MpcSchedule schedule = MpcSchedule::kSplit)
+      : port_(port), controller_(controller), node_(controller), schedule_(schedule) {}
 
   // Configures the node and applies the stored parameters (those the controller accepts). Returns the boot
   // configuration's verdict (JointNode::boot).
@@ -76,6 +85,10 @@ class JointApp {
   const AppStats& stats() const { return stats_; }
   const joint::JointNode& node() const { return node_; }
   const MpcMailbox& mailbox() const { return mailbox_; }
+  // The last inner tick's time and outputs (a host board's trace).
+  uint64_t last_tick_us() const { return last_tick_us_; }
+  const joint::TickOutputs& last_outputs() const { return last_outputs_; }
+  protocol::StoredParams stored_params() const { return stored_params_; }
 
  private:
   uint32_t work_since(uint32_t counter0);
@@ -88,6 +101,9 @@ class JointApp {
   BoardPort* port_;
   joint::JointController* controller_;
   joint::JointNode node_;
+  MpcSchedule schedule_;
+  joint::TickOutputs last_outputs_;
+  protocol::StoredParams stored_params_ = protocol::StoredParams::kNone;
   MpcMailbox mailbox_;
   AppStats stats_;
   uint64_t inner_period_us_ = 1000;

@@ -1,9 +1,9 @@
-#include "param_record.hpp"
+#include "softjoint_fw/app/param_record.hpp"
 
 #include <cmath>
 #include <cstring>
 
-namespace softjoint::board {
+namespace softjoint::fw::app {
 namespace {
 
 void put32(uint8_t* p, uint32_t v) {
@@ -53,7 +53,7 @@ const char* to_string(ParamRecordStatus status) {
   return "unknown";
 }
 
-ParamRecordStatus encode_param_record(uint16_t schema, const ParamEntry* entries, size_t count, uint8_t* out,
+ParamRecordStatus encode_param_record(uint16_t schema, const ParameterEntry* entries, size_t count, uint8_t* out,
                                       size_t capacity, size_t* size) {
   if (count > kMaxParamEntries || (count > 0 && entries == nullptr)) return ParamRecordStatus::kTooManyEntries;
   const size_t payload = count * kParamEntryBytes;
@@ -76,7 +76,7 @@ ParamRecordStatus encode_param_record(uint16_t schema, const ParamEntry* entries
 }
 
 ParamRecordStatus decode_param_record(const uint8_t* data, size_t size, uint16_t expected_schema,
-                                      ParamEntry* entries, size_t capacity, size_t* count) {
+                                      ParameterEntry* entries, size_t capacity, size_t* count) {
   if (data == nullptr || count == nullptr || size < kParamRecordHeaderBytes + 4)
     return ParamRecordStatus::kBadLength;
   const uint32_t magic = get32(data);
@@ -104,4 +104,4 @@ ParamRecordStatus decode_param_record(const uint8_t* data, size_t size, uint16_t
   return ParamRecordStatus::kOk;
 }
 
-}  // namespace softjoint::board
+}  // namespace softjoint::fw::app

@@ -1,6 +1,7 @@
 #pragma once
-// The parameter record kept in one flash sector, and its payload of persisted parameters. Pure encoding
-// (host-tested); param_flash.cpp erases and programs the sector.
+// The persisted parameters and the record that stores them, the same on every medium: the stm32f405's flash
+// sector (firmware/boards/stm32f405/param_flash.cpp erases and programs it) and the Linux controller node's file
+// (sim_host/nodes/linux_port.cpp). Pure encoding, host-tested (tests/unit/fw_app/param_record_test.cpp).
 //
 // Record (little-endian, 32-bit words, as the Cortex-M4 stores them):
 //   word 0  magic 0x52504A53 ("SJPR")
@@ -14,7 +15,7 @@
 #include <cstddef>
 #include <cstdint>
 
-namespace softjoint::board {
+namespace softjoint::fw::app {
 
 uint32_t crc32_ieee(const uint8_t* data, size_t size, uint32_t crc = 0);
 
@@ -39,18 +40,25 @@ enum class ParamRecordStatus : uint8_t {
 
 const char* to_string(ParamRecordStatus status);
 
-struct ParamEntry {
+// One persisted parameter: an (id, value) pair of the bus's parameter table (protocol/param_table.hpp).
+struct ParameterEntry {
   uint16_t id = 0;
   float value = 0.0f;
 };
+// The persisted parameters as JointApp stores and restores them.
+struct ParameterRecord {
+  static constexpr int kCapacity = static_cast<int>(kMaxParamEntries);
+  int count = 0;
+  ParameterEntry entries[kCapacity];
+};
 
 // Writes the record for entries[0..count) under schema into out (capacity bytes); *size gets its length.
-ParamRecordStatus encode_param_record(uint16_t schema, const ParamEntry* entries, size_t count, uint8_t* out,
+ParamRecordStatus encode_param_record(uint16_t schema, const ParameterEntry* entries, size_t count, uint8_t* out,
                                       size_t capacity, size_t* size);
 
 // Checks the record in data[0..size) (size may exceed the record: a whole sector) against expected_schema and
 // fills entries (capacity kMaxParamEntries is always enough); *count gets the number of entries.
 ParamRecordStatus decode_param_record(const uint8_t* data, size_t size, uint16_t expected_schema,
-                                      ParamEntry* entries, size_t capacity, size_t* count);
+                                      ParameterEntry* entries, size_t capacity, size_t* count);
 
-}  // namespace softjoint::board
+}  // namespace softjoint::fw::app

@@ -1,15 +1,15 @@
-#include "param_record.hpp"
+#include "softjoint_fw/app/param_record.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 
-namespace sb = softjoint::board;
+namespace sb = softjoint::fw::app;
 
 namespace {
 
-const sb::ParamEntry kEntries[2] = {{1, 3.0f}, {23, 100.0f}};
+const sb::ParameterEntry kEntries[2] = {{1, 3.0f}, {23, 100.0f}};
 
 size_t encode(uint8_t* buffer, size_t capacity, uint16_t schema = 1) {
   size_t size = 0;
@@ -19,7 +19,7 @@ size_t encode(uint8_t* buffer, size_t capacity, uint16_t schema = 1) {
 
 }  // namespace
 
-TEST(Stm32ParamRecord, Crc32CheckValue) {
+TEST(FwParamRecord, Crc32CheckValue) {
   // The standard check value of CRC-32/ISO-HDLC over "123456789".
   const char* text = "123456789";
   EXPECT_EQ(sb::crc32_ieee(reinterpret_cast<const uint8_t*>(text), 9), 0xCBF43926u);
@@ -28,7 +28,7 @@ TEST(Stm32ParamRecord, Crc32CheckValue) {
   EXPECT_EQ(sb::crc32_ieee(reinterpret_cast<const uint8_t*>(text) + 4, 5, first), 0xCBF43926u);
 }
 
-TEST(Stm32ParamRecord, LayoutMatchesTheDocumentedFormat) {
+TEST(FwParamRecord, LayoutMatchesTheDocumentedFormat) {
   uint8_t buffer[sb::kMaxParamRecordBytes];
   ASSERT_EQ(encode(buffer, sizeof buffer), 32u);  // 12 header + 2 * 8 + 4
   EXPECT_EQ(std::memcmp(buffer, "SJPR", 4), 0);
@@ -44,11 +44,11 @@ TEST(Stm32ParamRecord, LayoutMatchesTheDocumentedFormat) {
   EXPECT_EQ(crc, 0x364F152Eu);
 }
 
-TEST(Stm32ParamRecord, RoundTripInsideAnErasedSector) {
+TEST(FwParamRecord, RoundTripInsideAnErasedSector) {
   uint8_t sector[512];
   std::memset(sector, 0xFF, sizeof sector);
   encode(sector, sizeof sector);
-  sb::ParamEntry out[sb::kMaxParamEntries];
+  sb::ParameterEntry out[sb::kMaxParamEntries];
   size_t count = 0;
   ASSERT_EQ(sb::decode_param_record(sector, sizeof sector, 1, out, sb::kMaxParamEntries, &count),
             sb::ParamRecordStatus::kOk);
@@ -57,9 +57,9 @@ TEST(Stm32ParamRecord, RoundTripInsideAnErasedSector) {
   EXPECT_EQ(out[1].value, 100.0f);
 }
 
-TEST(Stm32ParamRecord, RefusesCorruptOldAndMissingRecords) {
+TEST(FwParamRecord, RefusesCorruptOldAndMissingRecords) {
   uint8_t buffer[64];
-  sb::ParamEntry out[sb::kMaxParamEntries];
+  sb::ParameterEntry out[sb::kMaxParamEntries];
   size_t count = 0;
   const size_t size = encode(buffer, sizeof buffer);
   // Every single-bit flip anywhere in the record is caught (by the CRC, or earlier by a header check).
@@ -84,20 +84,20 @@ TEST(Stm32ParamRecord, RefusesCorruptOldAndMissingRecords) {
             sb::ParamRecordStatus::kBadMagic);
 }
 
-TEST(Stm32ParamRecord, EncodeRefusals) {
+TEST(FwParamRecord, EncodeRefusals) {
   uint8_t buffer[sb::kMaxParamRecordBytes];
   size_t size = 0;
   EXPECT_EQ(sb::encode_param_record(1, kEntries, 2, buffer, 31, &size), sb::ParamRecordStatus::kBufferTooSmall);
-  const sb::ParamEntry bad[1] = {{3, NAN}};
+  const sb::ParameterEntry bad[1] = {{3, NAN}};
   EXPECT_EQ(sb::encode_param_record(1, bad, 1, buffer, sizeof buffer, &size), sb::ParamRecordStatus::kBadEntry);
-  sb::ParamEntry many[sb::kMaxParamEntries + 1];
+  sb::ParameterEntry many[sb::kMaxParamEntries + 1];
   EXPECT_EQ(sb::encode_param_record(1, many, sb::kMaxParamEntries + 1, buffer, sizeof buffer, &size),
             sb::ParamRecordStatus::kTooManyEntries);
   EXPECT_EQ(sb::encode_param_record(1, nullptr, 0, buffer, sizeof buffer, &size), sb::ParamRecordStatus::kOk);
   EXPECT_EQ(size, 16u);
 }
 
-TEST(Stm32ParamRecord, EveryStatusHasItsOwnReason) {
+TEST(FwParamRecord, EveryStatusHasItsOwnReason) {
   const sb::ParamRecordStatus all[] = {
       sb::ParamRecordStatus::kOk,        sb::ParamRecordStatus::kErased,         sb::ParamRecordStatus::kBadMagic,
       sb::ParamRecordStatus::kWrongSchema, sb::ParamRecordStatus::kBadLength,    sb::ParamRecordStatus::kBadCrc,
