@@ -29,6 +29,9 @@ set_tests_properties(integration.nodes_demo_path integration.nodes_can_utils int
 
 # The nodes' files and helpers without a bus (raw run log, controller trace, latency histogram).
 softjoint_add_unit_test(NAME nodes_files_test SOURCES nodes_files_test.cpp LIBS softjoint_nodes)
+# The controller node's board (linux_port.hpp) on loopback buses: JointApp's parameter storage across restarts,
+# refused records, the clock, lockstep ticks.
+softjoint_add_unit_test(NAME linux_port_test SOURCES linux_port_test.cpp LIBS softjoint_nodes)
 
 # The README's "Drive it yourself" script as printed, through `./softjoint sim --` (one VM boot; it also tests
 # the sim verb). Uses the host-release nodes, which sim builds.
