@@ -200,8 +200,8 @@ class ControllerNode {
                  "overruns %u; state %s, "
                  "faults 0x%03x; system rx %llu (socket dropped %u), plant rx %llu (socket dropped %u), "
                  "system tx %llu (heartbeat %llu, telemetry %llu); "
-                 "app: stored params %s, restored %u, stores %u (failed %u), param frames held %u, "
-                 "mpc requests %u (overruns %u), tick overruns %u, clock steps back %llu, "
+                 "app: stored params %s, restored %u, stores %u (store failures %u), param frames held %u, "
+                 "mpc requests %u (mpc overruns %u), late ticks %u, clock steps back %llu, "
                  "work ns: tick max %u, mpc median %u max %u\n",
                  c.ticks, c.frames_received, c.commands_accepted, c.commands_refused, c.malformed_frames,
                  c.unknown_frames, c.ignored_frames, c.wrong_bus_frames, c.param_requests, c.param_refused,
