@@ -7,22 +7,62 @@
 #include <memory>
 
 #include "sensor_inputs.hpp"
+#include "softjoint/joint/operator_command.hpp"
 
 namespace softjoint::closed_loop {
 
-joint::CommandStatus apply_operator_event(joint::JointController* c, const OperatorEvent& e, uint64_t now_us) {
+namespace proto = protocol;
+
+proto::Message operator_message(const OperatorEvent& e, uint8_t node) {
+  proto::Message m;
+  m.node = node;
   switch (e.action) {
-    case OperatorAction::kArm: return c->arm(now_us);
-    case OperatorAction::kDisarm: return c->disarm(now_us);
-    case OperatorAction::kSetMode: return c->set_mode(e.mode, now_us);
-    case OperatorAction::kSetSetpoint: return c->set_setpoint(e.theta_goal_rad, e.stiffness_pressure_kPa, now_us);
+    case OperatorAction::kArm:
+    case OperatorAction::kDisarm:
+    case OperatorAction::kResetFaults:
+      m.kind = proto::MessageKind::kArmRequest;
+      m.arm_request.action = e.action == OperatorAction::kArm      ? proto::ArmAction::kArm
+                             : e.action == OperatorAction::kDisarm ? proto::ArmAction::kDisarm
+                                                                   : proto::ArmAction::kClearFaults;
+      break;
+    case OperatorAction::kSetMode:
+      // Any number: the state machine refuses one that is no mode (the bus's encoder refuses it earlier).
+      m.kind = proto::MessageKind::kSetMode;
+      m.set_mode.mode = static_cast<proto::ControlMode>(e.mode);
+      break;
+    case OperatorAction::kSetSetpoint:
+      m.kind = proto::MessageKind::kSetpoint;
+      m.setpoint.theta_goal_rad = e.theta_goal_rad;
+      m.setpoint.stiffness_pressure_kPa = e.stiffness_pressure_kPa;
+      break;
     case OperatorAction::kSetSetpointStiffness:
-      return c->set_setpoint_stiffness(e.theta_goal_rad, e.stiffness_Nm_per_rad, now_us);
-    case OperatorAction::kDirectPressures: return c->set_direct_pressures(e.p_d0_kPa, e.p_d1_kPa, now_us);
-    case OperatorAction::kEmergencyStop: c->emergency_stop(); return joint::CommandStatus::kAccepted;
-    case OperatorAction::kResetFaults: return c->reset_faults(now_us);
+      m.kind = proto::MessageKind::kSetpointStiffness;
+      m.setpoint_stiffness.theta_goal_rad = e.theta_goal_rad;
+      m.setpoint_stiffness.stiffness_Nm_per_rad = e.stiffness_Nm_per_rad;
+      break;
+    case OperatorAction::kDirectPressures:
+      m.kind = proto::MessageKind::kDirectPressure;
+      m.direct_pressure.pressure_d0_kPa = e.p_d0_kPa;
+      m.direct_pressure.pressure_d1_kPa = e.p_d1_kPa;
+      break;
+    case OperatorAction::kEmergencyStop:
+      m.kind = proto::MessageKind::kEmergencyStop;
+      break;
   }
-  return joint::CommandStatus::kRefusedInvalidMode;
+  return m;
+}
+
+joint::CommandStatus apply_operator_event(joint::JointController* c, const OperatorEvent& e, uint64_t now_us) {
+  joint::CommandStatus status = joint::CommandStatus::kRefusedInvalidMode;  // not an OperatorAction
+  joint::apply_operator_command(c, operator_message(e), now_us, &status);
+  return status;
+}
+
+void apply_operator_alive(joint::JointController* c, uint64_t now_us) {
+  proto::Message m;
+  m.kind = proto::MessageKind::kOperatorHeartbeat;
+  joint::CommandStatus status = joint::CommandStatus::kAccepted;
+  joint::apply_operator_command(c, m, now_us, &status);
 }
 
 bool make_plant_params(const Scenario& scenario, const std::string& plant_file, sim::PlantParams* out,

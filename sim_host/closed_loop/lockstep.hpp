@@ -25,6 +25,7 @@
 #include "plant.hpp"
 #include "scenario.hpp"
 #include "softjoint/joint/joint_controller.hpp"
+#include "softjoint/protocol/messages.hpp"
 
 namespace softjoint::closed_loop {
 
@@ -39,9 +40,16 @@ class ControllerEndpoint {
   virtual joint::ControllerStatus status() const = 0;
 };
 
-// Hands an operator event to a controller (the one mapping of OperatorAction onto JointController calls).
+// An operator event as the message an operator sends for it to node (values as they are: the bus rounds them
+// when it encodes the frame, sim_host/nodes/operator_frames.hpp).
+protocol::Message operator_message(const OperatorEvent& event, uint8_t node = 1);
+
+// Hands an operator event to a controller as its message, through joint::apply_operator_command: the mapping
+// JointNode applies to the bus's frames, so in process and on the bus a command does the same.
 joint::CommandStatus apply_operator_event(joint::JointController* controller, const OperatorEvent& event,
                                           uint64_t now_us);
+// The operator's heartbeat, the same way.
+void apply_operator_alive(joint::JointController* controller, uint64_t now_us);
 
 class InProcessController : public ControllerEndpoint {
  public:
@@ -49,7 +57,7 @@ class InProcessController : public ControllerEndpoint {
   joint::CommandStatus command(const OperatorEvent& event, uint64_t now_us) override {
     return apply_operator_event(controller_, event, now_us);
   }
-  void operator_alive(uint64_t now_us) override { controller_->operator_alive(now_us); }
+  void operator_alive(uint64_t now_us) override { apply_operator_alive(controller_, now_us); }
   joint::TickOutputs tick(const joint::TickInputs& inputs) override { return controller_->tick(inputs); }
   joint::ControllerStatus status() const override { return controller_->status(); }
 

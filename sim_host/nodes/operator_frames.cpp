@@ -1,5 +1,6 @@
 #include "operator_frames.hpp"
 
+#include "lockstep.hpp"
 #include "softjoint/protocol/messages.hpp"
 
 namespace softjoint::nodes {
@@ -8,42 +9,7 @@ namespace proto = protocol;
 using closed_loop::OperatorAction;
 
 bool operator_event_frame(const closed_loop::OperatorEvent& e, uint8_t node, proto::CanFrame* frame) {
-  proto::Message m;
-  m.node = node;
-  switch (e.action) {
-    case OperatorAction::kArm:
-    case OperatorAction::kDisarm:
-    case OperatorAction::kResetFaults:
-      m.kind = proto::MessageKind::kArmRequest;
-      m.arm_request.action = e.action == OperatorAction::kArm      ? proto::ArmAction::kArm
-                             : e.action == OperatorAction::kDisarm ? proto::ArmAction::kDisarm
-                                                                   : proto::ArmAction::kClearFaults;
-      break;
-    case OperatorAction::kSetMode:
-      m.kind = proto::MessageKind::kSetMode;
-      if (e.mode >= proto::kControlModeCount) return false;
-      m.set_mode.mode = static_cast<proto::ControlMode>(e.mode);
-      break;
-    case OperatorAction::kSetSetpoint:
-      m.kind = proto::MessageKind::kSetpoint;
-      m.setpoint.theta_goal_rad = e.theta_goal_rad;
-      m.setpoint.stiffness_pressure_kPa = e.stiffness_pressure_kPa;
-      break;
-    case OperatorAction::kSetSetpointStiffness:
-      m.kind = proto::MessageKind::kSetpointStiffness;
-      m.setpoint_stiffness.theta_goal_rad = e.theta_goal_rad;
-      m.setpoint_stiffness.stiffness_Nm_per_rad = e.stiffness_Nm_per_rad;
-      break;
-    case OperatorAction::kDirectPressures:
-      m.kind = proto::MessageKind::kDirectPressure;
-      m.direct_pressure.pressure_d0_kPa = e.p_d0_kPa;
-      m.direct_pressure.pressure_d1_kPa = e.p_d1_kPa;
-      break;
-    case OperatorAction::kEmergencyStop:
-      m.kind = proto::MessageKind::kEmergencyStop;
-      break;
-  }
-  return proto::encode(m, frame) == proto::EncodeStatus::kOk;
+  return proto::encode(closed_loop::operator_message(e, node), frame) == proto::EncodeStatus::kOk;
 }
 
 bool operator_action_of(const proto::CanFrame& frame, OperatorAction* action) {

@@ -37,7 +37,7 @@ class SplitController final : public closed_loop::ControllerEndpoint {
   joint::CommandStatus command(const closed_loop::OperatorEvent& e, uint64_t now_us) override {
     return closed_loop::apply_operator_event(c_, e, now_us);
   }
-  void operator_alive(uint64_t now_us) override { c_->operator_alive(now_us); }
+  void operator_alive(uint64_t now_us) override { closed_loop::apply_operator_alive(c_, now_us); }
   joint::TickOutputs tick(const joint::TickInputs& in) override {
     joint::MpcRequest request;
     const joint::TickOutputs out = c_->tick_inner(in, has_result_ ? &result_ : nullptr, &request);

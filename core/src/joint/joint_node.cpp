@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "softjoint/joint/operator_command.hpp"
 #include "softjoint/protocol/params.hpp"
 
 namespace softjoint::joint {
@@ -147,8 +148,11 @@ FrameOutcome JointNode::on_system_frame(const proto::CanFrame& frame, uint64_t n
   // it, still means stop. Such a stop is counted as odd.
   if (for_this_node && proto::command_of(frame.id) == proto::EmergencyStop::kCommand) {
     if (!is_plain_emergency_stop(frame)) ++counters_.odd_emergency_stops;
-    controller_->emergency_stop();
-    return finish(count_command(CommandStatus::kAccepted, frame, MessageKind::kEmergencyStop));
+    proto::Message stop;
+    stop.kind = MessageKind::kEmergencyStop;
+    CommandStatus status = CommandStatus::kAccepted;
+    apply_operator_command(controller_, stop, now_us, &status);
+    return finish(count_command(status, frame, MessageKind::kEmergencyStop));
   }
   proto::Message message;
   const proto::DecodeStatus status = proto::decode(frame, proto::kAnyNode, &message);
@@ -222,34 +226,15 @@ FrameOutcome JointNode::count_command(CommandStatus status, const proto::CanFram
 }
 
 FrameOutcome JointNode::handle_command(const proto::Message& m, const proto::CanFrame& f, uint64_t now_us) {
-  JointController& c = *controller_;
+  CommandStatus status = CommandStatus::kAccepted;
+  if (m.kind == MessageKind::kOperatorHeartbeat) {
+    // Not acknowledged: ten a second would only load the bus.
+    apply_operator_command(controller_, m, now_us, &status);
+    ++counters_.commands_accepted;
+    return FrameOutcome::kAccepted;
+  }
+  if (apply_operator_command(controller_, m, now_us, &status)) return count_command(status, f, m.kind);
   switch (m.kind) {
-    case MessageKind::kArmRequest:
-      switch (m.arm_request.action) {
-        case proto::ArmAction::kArm: return count_command(c.arm(now_us), f, m.kind);
-        case proto::ArmAction::kDisarm: return count_command(c.disarm(now_us), f, m.kind);
-        case proto::ArmAction::kClearFaults: return count_command(c.reset_faults(now_us), f, m.kind);
-      }
-      return count_command(CommandStatus::kRefusedOutOfRange, f, m.kind);  // not reachable: decode checks it
-    case MessageKind::kSetMode:
-      // Both ControlMode enums carry the same numbers (PROTOCOL.md); the state machine checks the value.
-      return count_command(c.set_mode(static_cast<uint8_t>(m.set_mode.mode), now_us), f, m.kind);
-    case MessageKind::kSetpoint:
-      return count_command(
-          c.set_setpoint(m.setpoint.theta_goal_rad, m.setpoint.stiffness_pressure_kPa, now_us), f, m.kind);
-    case MessageKind::kSetpointStiffness:
-      return count_command(c.set_setpoint_stiffness(m.setpoint_stiffness.theta_goal_rad,
-                                                    m.setpoint_stiffness.stiffness_Nm_per_rad, now_us),
-                           f, m.kind);
-    case MessageKind::kDirectPressure:
-      return count_command(
-          c.set_direct_pressures(m.direct_pressure.pressure_d0_kPa, m.direct_pressure.pressure_d1_kPa, now_us), f,
-          m.kind);
-    case MessageKind::kOperatorHeartbeat:
-      // Not acknowledged: ten a second would only load the bus.
-      c.operator_alive(now_us);
-      ++counters_.commands_accepted;
-      return FrameOutcome::kAccepted;
     case MessageKind::kVersionRequest: {
       proto::Message reply;
       reply.kind = MessageKind::kVersionReply;

@@ -1,1 +1,1 @@
-softjoint_add_unit_test(NAME test_joint_node SOURCES joint_node_test.cpp)
+softjoint_add_unit_test(NAME test_joint_node SOURCES joint_node_test.cpp operator_command_test.cpp)

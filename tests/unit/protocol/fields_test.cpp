@@ -53,7 +53,12 @@ TEST(ProtocolFields, SetAndGetReachTheStructMembers) {
   message.node = 1;
   EXPECT_EQ(sp::encode(message, &refused), sp::EncodeStatus::kOutOfRange);
   ASSERT_TRUE(sp::set_field(&message, 6, 0.0));
-  EXPECT_FALSE(sp::get_field(message, 7, &value));
+  ASSERT_TRUE(sp::set_field(&message, 7, 2.0));  // stored_params (an enum, listed last)
+  EXPECT_EQ(message.heartbeat.stored_params, sp::StoredParams::kRefused);
+  ASSERT_TRUE(sp::set_field(&message, 7, 4.0));  // not a StoredParams: the encoder refuses it
+  EXPECT_EQ(sp::encode(message, &refused), sp::EncodeStatus::kOutOfRange);
+  ASSERT_TRUE(sp::set_field(&message, 7, 0.0));
+  EXPECT_FALSE(sp::get_field(message, 8, &value));
   EXPECT_FALSE(sp::get_field(message, 0, nullptr));
 
   EXPECT_FALSE(sp::set_field(&message, 5, 2.5));   // counter is an integer
