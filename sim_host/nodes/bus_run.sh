@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # bus_run.sh BIN_DIR OUT_DIR SCENARIO [--duration S] [--progress S] [--raw-logs] VARIANT...
-# Runs SCENARIO over vcan0/vcan1 in lockstep, once per VARIANT (mpc4, mpc2, mpc4_paper_model): a fresh
+# Runs SCENARIO over vcan0/vcan1 in lockstep, once per VARIANT (mpc4, mpc2, mpc4_paper_model; mpc4_split: mpc4
+# with the controller node on the boards' split MPC schedule, --mpc split): a fresh
 # controller node (with --trace) and the plant node, which merges the trace and writes
 # OUT_DIR/SCENARIO_VARIANT.{csv,json,exact}. Meant to run under `./softjoint vcan --`.
 # --raw-logs: the plant node writes OUT_DIR/SCENARIO_VARIANT.raw instead and the caller makes the outputs from it
@@ -29,6 +30,7 @@ for variant in "$@"; do
     mpc4) ;;
     mpc2) mode=mpc2 ;;
     mpc4_paper_model) sets=(--set mpc_model=paper) ;;
+    mpc4_split) sets=(--mpc split) ;;
     *) echo "bus_run.sh: unknown variant $variant" >&2; exit 2 ;;
   esac
   trace="$out/${scenario}_${variant}.trace"
