@@ -1,7 +1,8 @@
 #pragma once
 // What a board gives the application (JointApp): sensors, valves, the system bus, a time base, the two execution
-// contexts, the watchdog and parameter storage. One implementation per board (firmware/boards/<board>/), the
-// application itself is board-independent and also runs on the host in tests with a fake port.
+// contexts, the watchdog and parameter storage. One implementation per board (firmware/boards/<board>/, and the
+// Linux controller node's, sim_host/nodes/linux_port.hpp); the application itself is board-independent and also
+// runs on the host in tests with a fake port.
 //
 // Contexts (who calls what):
 //   - inner tick (the 1 kHz timer interrupt, high priority): JointApp::inner_tick() calls now_us(),
