@@ -48,11 +48,14 @@ bool write_run_log(const closed_loop::RunLog& log, const std::string& path, std:
   h.name_length = log.scenario.size();
   h.rows = log.rows.size();
   h.refusals = log.refusals.size();
-  bool ok = std::fwrite(&h, sizeof h, 1, f.get()) == 1;
-  ok = ok && std::fwrite(log.scenario.data(), 1, log.scenario.size(), f.get()) == log.scenario.size();
-  ok = ok && std::fwrite(log.rows.data(), sizeof(closed_loop::LogRow), log.rows.size(), f.get()) == log.rows.size();
-  ok = ok && std::fwrite(log.refusals.data(), sizeof(closed_loop::Refusal), log.refusals.size(), f.get()) ==
-                 log.refusals.size();
+  // An empty vector's data() may be null, and fwrite's pointer must not be (UBSan stops the node): skip those.
+  auto write = [&f](const void* data, size_t size, size_t count) {
+    return count == 0 || std::fwrite(data, size, count, f.get()) == count;
+  };
+  bool ok = write(&h, sizeof h, 1);
+  ok = ok && write(log.scenario.data(), 1, log.scenario.size());
+  ok = ok && write(log.rows.data(), sizeof(closed_loop::LogRow), log.rows.size());
+  ok = ok && write(log.refusals.data(), sizeof(closed_loop::Refusal), log.refusals.size());
   ok = std::fflush(f.get()) == 0 && ok;
   return ok ? true : fail(error, "writing " + path + " failed");
 }
@@ -80,9 +83,12 @@ bool read_run_log(const std::string& path, closed_loop::RunLog* log, std::string
   log->seed = h.seed;
   log->rows.resize(h.rows);
   log->refusals.resize(h.refusals);
-  bool ok = std::fread(log->scenario.data(), 1, h.name_length, f.get()) == h.name_length;
-  ok = ok && std::fread(log->rows.data(), sizeof(closed_loop::LogRow), h.rows, f.get()) == h.rows;
-  ok = ok && std::fread(log->refusals.data(), sizeof(closed_loop::Refusal), h.refusals, f.get()) == h.refusals;
+  auto read = [&f](void* data, size_t size, size_t count) {
+    return count == 0 || std::fread(data, size, count, f.get()) == count;
+  };
+  bool ok = read(log->scenario.data(), 1, h.name_length);
+  ok = ok && read(log->rows.data(), sizeof(closed_loop::LogRow), h.rows);
+  ok = ok && read(log->refusals.data(), sizeof(closed_loop::Refusal), h.refusals);
   return ok ? true : fail(error, "reading " + path + " failed");
 }
 
