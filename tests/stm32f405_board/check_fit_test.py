@@ -7,6 +7,8 @@ usage: check_fit_test.py CHECK_FIT_CMAKE IMAGES_DIR ARM_SIZE
      its static RAM + stack reserve.
   2. A fake `size` whose table puts 200000 bytes of .bss in SRAM: fits_chip false.
   3. A table that fits the chip but not the issue budget (40 KiB of .bss): fits_chip true, meets_budget false.
+  4. softjoint_stm32f405.elf, the application that ships: meets_budget (flash <= 96 KiB, static RAM + stack
+     reserve <= 32 KiB), so a change that outgrows the budget fails here and not on the bench.
 """
 import json
 import os
@@ -59,6 +61,13 @@ def main():
         fit, _ = run_fit(check_fit, "fake.elf", fake_size(tmp, 40960), os.path.join(tmp, "mid.fit.json"))
         if not fit["fits_chip"] or fit["meets_budget"] or fit["flash_bytes"] != 50692:
             failures.append(f"40 KiB of .bss fits the chip but not the budget: {fit}")
+
+        app = os.path.join(images, "softjoint_stm32f405.elf")
+        fit, _ = run_fit(check_fit, app, size_tool, os.path.join(tmp, "app.fit.json"))
+        print(f"softjoint_stm32f405: flash {fit['flash_bytes']} of {fit['budget_flash_bytes']} B, SRAM + CCM "
+              f"{fit['sram_bytes'] + fit['ccm_bytes']} of {fit['budget_ram_bytes']} B")
+        if not (fit["fits_chip"] and fit["meets_budget"]):
+            failures.append(f"softjoint_stm32f405 outgrows the budget: {fit}")
     for failure in failures:
         print("FAIL", failure)
     print("all passed" if not failures else f"{len(failures)} failure(s)")

@@ -10,5 +10,8 @@ MEMORY
   CCM   (rw)  : ORIGIN = 0x10000000, LENGTH = 64K
 }
 
-/* Issue 6 budget: static RAM + stack <= 32 KiB. An image may override with -Wl,--defsym=__stack_size=<bytes>. */
-__stack_size = DEFINED(__stack_size) ? __stack_size : 0x2000;
+/* Budget: static RAM + stack <= 32 KiB. The stack's high-water mark of the same application, painted on the mps2
+ * board, is 4572 B (configure at boot the deepest); 6 KiB leaves a third on top for this board's interrupt frames.
+ * The stack sits at the bottom of CCM, so an overflow faults on the unmapped address below it instead of writing
+ * over data. An image may override with -Wl,--defsym=__stack_size=<bytes>. */
+__stack_size = DEFINED(__stack_size) ? __stack_size : 0x1800;
