@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "scalar_update.hpp"
+#include "softjoint/estimation/sin_cos.hpp"
 
 namespace softjoint::estimation {
 namespace {
@@ -237,13 +238,13 @@ std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const Joi
     }
   };
   {
-    const Scalar theta = g.x[kJointTheta];
+    const auto trig = sin_cos(g.x[kJointTheta]);
     const Row<Scalar> H{
         5,
         {kJointTheta, kJointThetaDot, kJointDisturbance, kJointUnmodelledAccel, kJointAccelBiasX},
-        {-grav * std::cos(theta) + r * p.accel_from_theta_per_s2, r * p.accel_from_thetadot_per_s,
+        {-grav * trig.cos + r * p.accel_from_theta_per_s2, r * p.accel_from_thetadot_per_s,
          r * p.accel_from_disturbance_per_s2, r, Scalar(1)}};
-    const Scalar nu = fx - (-grav * std::sin(theta) + r * accel + g.x[kJointAccelBiasX]);
+    const Scalar nu = fx - (-grav * trig.sin + r * accel + g.x[kJointAccelBiasX]);
     apply(H, nu, sigma_f2 + r * r * sigma_e2);
   }
   {
@@ -251,12 +252,12 @@ std::uint16_t accel_update(G7<Scalar>& g, RejectionCounters& rejected, const Joi
     // is a model too (the lever arm, the sensors' delay and bandwidth): in fast motion its error would be read
     // as a bias and a wrong angle (the disturbance impulse's 6 rad/s, r thetadot^2 = 11 m/s^2, left the
     // estimate 1 deg off for 2 s with a 10 % error). So the radial axis counts mostly at low speed.
-    const Scalar theta = g.x[kJointTheta];
+    const auto trig = sin_cos(g.x[kJointTheta]);
     const Scalar thetadot = g.x[kJointThetaDot];
     const Row<Scalar> H{3,
                         {kJointTheta, kJointThetaDot, kJointAccelBiasY},
-                        {-grav * std::sin(theta), Scalar(-2) * r * thetadot, Scalar(1)}};
-    const Scalar nu = fy - (grav * std::cos(theta) - r * thetadot * thetadot + g.x[kJointAccelBiasY]);
+                        {-grav * trig.sin, Scalar(-2) * r * thetadot, Scalar(1)}};
+    const Scalar nu = fy - (grav * trig.cos - r * thetadot * thetadot + g.x[kJointAccelBiasY]);
     const Scalar e_c = p.centripetal_error_fraction * r * thetadot * thetadot;
     apply(H, nu, sigma_f2 + e_c * e_c);
   }

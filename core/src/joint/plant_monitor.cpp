@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "softjoint/estimation/sin_cos.hpp"
 #include "softjoint/joint/firmware_limits.hpp"
 #include "softjoint/joint/joint_state.hpp"
 
@@ -136,8 +137,8 @@ void update_bias(const PlantMonitorParams& p, float dt_s, const estimation::ImuS
       const float a4 = s->angle_last_sum / static_cast<float>(s->last_n);
       // theta_acc = theta - (r / g) thetaddot cos(theta): add the quarter's mean link acceleration back.
       const float k = lever_arm_m / estimation::kGravity_m_per_s2;
-      const float theta1 = a1 + k * (edge[1] - edge[0]) / span_s * std::cos(a1);
-      const float theta4 = a4 + k * (edge[3] - edge[2]) / span_s * std::cos(a4);
+      const float theta1 = a1 + k * (edge[1] - edge[0]) / span_s * estimation::sin_cos(a1).cos;
+      const float theta4 = a4 + k * (edge[3] - edge[2]) / span_s * estimation::sin_cos(a4).cos;
       // The two quarters' centres are 0.75 window apart.
       const float angle_rate = (theta4 - theta1) / (0.75f * t);
       const float gyro_mean = s->gyro_sum_s / t;

@@ -1,4 +1,4 @@
-softjoint_add_unit_test(NAME test_estimation SOURCES imu_sample_test.cpp)
+softjoint_add_unit_test(NAME test_estimation SOURCES imu_sample_test.cpp sin_cos_test.cpp)
 
 # The Kalman filters: exact arithmetic and refusal of bad data, behaviour on synthetic joint motion, and
 # consistency (NEES) over Monte Carlo runs, and the disturbance state at rest. About 3 s under the sanitizers.
