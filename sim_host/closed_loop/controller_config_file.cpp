@@ -1,6 +1,8 @@
 #include "controller_config_file.hpp"
 
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -11,201 +13,139 @@ namespace softjoint::closed_loop {
 namespace {
 
 using joint::ControllerConfig;
+using joint::FieldKind;
+using joint::ParameterDef;
 
-enum class Kind { kDouble, kFloat, kInt, kBool, kMpcModel, kDiscretization, kFilterModel };
+// The parameters a controller file may hold: the table's, except the node's own (node id, telemetry rate, build).
+bool in_files(const ParameterDef& p) { return p.kind != FieldKind::kNode && !p.read_only; }
 
-// One accepted key: where it lives in ControllerConfig. Exactly one accessor matches `kind`.
-struct Field {
-  const char* key;
-  const char* unit;
-  bool required;
-  Kind kind;
-  double& (*d)(ControllerConfig&);
-  float& (*f)(ControllerConfig&);
-  int& (*i)(ControllerConfig&);
-  bool& (*b)(ControllerConfig&);
-};
-
-#define SJ_D(KEY, EXPR, UNIT, REQ) \
-  Field{KEY, UNIT, REQ, Kind::kDouble, [](ControllerConfig& c) -> double& { return c.EXPR; }, nullptr, nullptr, nullptr}
-#define SJ_F(KEY, EXPR, UNIT) \
-  Field{KEY, UNIT, false, Kind::kFloat, nullptr, [](ControllerConfig& c) -> float& { return c.EXPR; }, nullptr, nullptr}
-#define SJ_I(KEY, EXPR, UNIT) \
-  Field{KEY, UNIT, false, Kind::kInt, nullptr, nullptr, [](ControllerConfig& c) -> int& { return c.EXPR; }, nullptr}
-#define SJ_B(KEY, EXPR) \
-  Field{KEY, "true|false", false, Kind::kBool, nullptr, nullptr, nullptr, [](ControllerConfig& c) -> bool& { return c.EXPR; }}
-#define SJ_E(KEY, KIND, UNIT) Field{KEY, UNIT, false, KIND, nullptr, nullptr, nullptr, nullptr}
-
-const std::vector<Field>& fields() {
-  static const std::vector<Field> table = {
-      // The identified joint model (tools/sysid writes exactly these keys).
-      SJ_D("inertia_kg_m2", joint.inertia_kg_m2, "kg m^2", true),
-      SJ_D("damping_Nm_s_per_rad", joint.damping_Nm_s_per_rad, "N m s/rad", true),
-      SJ_D("stiffness_Nm_per_rad", joint.stiffness_Nm_per_rad, "N m/rad", true),
-      SJ_D("alpha1_rad", joint.alpha1_rad, "rad", true),
-      SJ_D("alpha2_rad_per_kPa", joint.alpha2_rad_per_kPa, "rad/kPa", true),
-      SJ_D("alpha3_rad_per_kPa", joint.alpha3_rad_per_kPa, "rad/kPa", true),
-      SJ_D("pressure_pole_per_s", joint.pressure_pole_per_s, "1/s", true),
-      SJ_D("pressure_gain_per_s", joint.pressure_gain_per_s, "1/s", true),
-      // Timing and model structure.
-      SJ_F("inner_period_s", inner_period_s, "s"),
-      SJ_I("mpc_period_ticks", mpc_period_ticks, "ticks"),
-      SJ_E("mpc_model", Kind::kMpcModel, "equilibrium_plane|paper"),
-      SJ_E("discretization", Kind::kDiscretization, "tustin|zoh"),
-      SJ_E("filter_model", Kind::kFilterModel, "constant_velocity|paper_torque|equilibrium_plane"),
-      SJ_B("offset_free", offset_free),
-      SJ_B("unity_pressure_gain", unity_pressure_gain),
-      // MPC cost (mpc_types.hpp).
-      SJ_D("mpc_weight.angle_per_rad2", mpc_weights.angle_per_rad2, "1/rad^2", false),
-      SJ_D("mpc_weight.velocity_per_rad2_s2", mpc_weights.velocity_per_rad2_s2, "s^2/rad^2", false),
-      SJ_D("mpc_weight.pressure_per_kPa2", mpc_weights.pressure_per_kPa2, "1/kPa^2", false),
-      SJ_D("mpc_weight.input_rate_per_kPa2", mpc_weights.input_rate_per_kPa2, "1/kPa^2", false),
-      SJ_D("mpc_weight.terminal_angle_per_rad2", mpc_weights.terminal_angle_per_rad2, "1/rad^2", false),
-      SJ_D("mpc_weight.terminal_velocity_per_rad2_s2", mpc_weights.terminal_velocity_per_rad2_s2, "s^2/rad^2", false),
-      SJ_D("mpc_weight.terminal_pressure_per_kPa2", mpc_weights.terminal_pressure_per_kPa2, "1/kPa^2", false),
-      SJ_D("mpc_weight.angle_violation_per_rad", mpc_weights.angle_violation_per_rad, "1/rad", false),
-      // MPC limits.
-      SJ_D("mpc_limit.theta_min_rad", mpc_limits.theta_min_rad, "rad", false),
-      SJ_D("mpc_limit.theta_max_rad", mpc_limits.theta_max_rad, "rad", false),
-      SJ_D("mpc_limit.pressure_min_kPa", mpc_limits.pressure_min_kPa, "kPa", false),
-      SJ_D("mpc_limit.pressure_max_kPa", mpc_limits.pressure_max_kPa, "kPa", false),
-      SJ_D("mpc_limit.pressure_step_max_kPa", mpc_limits.pressure_step_max_kPa, "kPa per MPC step", false),
-      // MPC solver settings.
-      SJ_I("mpc.max_iterations", mpc_settings.max_iterations, "iterations"),
-      SJ_I("mpc.work_budget", mpc_settings.work_budget, "work units (~ M4F instructions) per solve, <= 0: none"),
-      SJ_D("mpc.tolerance", mpc_settings.tolerance, "scaled", false),
-      SJ_D("mpc.dependent_pivot", mpc_settings.dependent_pivot, "relative", false),
-      SJ_B("mpc.warm_start", mpc_settings.warm_start),
-      // Pressure PID (both bladders).
-      SJ_F("pid.kp_per_kPa", pid.kp_per_kPa, "1/kPa"),
-      SJ_F("pid.ki_per_kPa_s", pid.ki_per_kPa_s, "1/(kPa s)"),
-      SJ_F("pid.kd_s_per_kPa", pid.kd_s_per_kPa, "s/kPa"),
-      SJ_F("pid.derivative_filter_s", pid.derivative_filter_s, "s"),
-      SJ_F("pid.output_min", pid.output_min, "1"),
-      SJ_F("pid.output_max", pid.output_max, "1"),
-      // Kalman filter (joint_filter.hpp, filter_common.hpp); the model row is filled in by configure().
-      SJ_F("filter.gyro_noise_rad_per_s_per_sqrt_Hz", filter.noise.gyro_noise_rad_per_s_per_sqrt_Hz, "rad/s/sqrt(Hz)"),
-      SJ_F("filter.gyro_bias_walk_rad_per_s_per_sqrt_s", filter.noise.gyro_bias_walk_rad_per_s_per_sqrt_s,
-           "rad/s/sqrt(s)"),
-      SJ_F("filter.accel_noise_m_per_s2_per_sqrt_Hz", filter.noise.accel_noise_m_per_s2_per_sqrt_Hz,
-           "m/s^2/sqrt(Hz)"),
-      SJ_F("filter.gyro_limit_rad_per_s", filter.gates.gyro_limit_rad_per_s, "rad/s"),
-      SJ_F("filter.accel_norm_tolerance_m_per_s2", filter.gates.accel_norm_tolerance_m_per_s2, "m/s^2"),
-      SJ_F("filter.innovation_gate_chi2", filter.gates.innovation_gate_chi2, "1"),
-      SJ_F("filter.max_step_s", filter.gates.max_step_s, "s"),
-      SJ_F("filter.gravity_m_per_s2", filter.gates.gravity_m_per_s2, "m/s^2"),
-      SJ_F("filter.accel_process_noise_rad_per_s2_per_sqrt_Hz", filter.accel_process_noise_rad_per_s2_per_sqrt_Hz,
-           "rad/s^2/sqrt(Hz)"),
-      SJ_F("filter.unmodelled_accel_rad_per_s2", filter.unmodelled_accel_rad_per_s2, "rad/s^2"),
-      SJ_F("filter.unmodelled_accel_fraction", filter.unmodelled_accel_fraction, "1"),
-      SJ_F("filter.centripetal_error_fraction", filter.centripetal_error_fraction, "1"),
-      SJ_F("filter.accel_bias_learning_max_rate_rad_per_s", filter.accel_bias_learning_max_rate_rad_per_s, "rad/s"),
-      SJ_F("filter.lever_arm_m", filter.lever_arm_m, "m"),
-      SJ_F("filter.initial_theta_sigma_rad", filter.initial_theta_sigma_rad, "rad"),
-      SJ_F("filter.initial_thetadot_sigma_rad_per_s", filter.initial_thetadot_sigma_rad_per_s, "rad/s"),
-      SJ_F("filter.initial_bias_sigma_rad_per_s", filter.initial_bias_sigma_rad_per_s, "rad/s"),
-      SJ_F("filter.disturbance_walk_rad_per_sqrt_s", filter.disturbance_walk_rad_per_sqrt_s, "rad/sqrt(s)"),
-      SJ_F("filter.initial_disturbance_sigma_rad", filter.initial_disturbance_sigma_rad, "rad"),
-      SJ_F("filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s", filter.unmodelled_accel_walk_rad_per_s2_per_sqrt_s,
-           "rad/s^2/sqrt(s)"),
-      SJ_F("filter.unmodelled_accel_time_constant_s", filter.unmodelled_accel_time_constant_s, "s"),
-      SJ_F("filter.angle_walk_rad_per_sqrt_s", filter.angle_walk_rad_per_sqrt_s, "rad/sqrt(s)"),
-      SJ_F("filter.gyro_innovation_gate_chi2", filter.gyro_innovation_gate_chi2, "1"),
-      SJ_F("filter.initial_accel_bias_sigma_m_per_s2", filter.initial_accel_bias_sigma_m_per_s2, "m/s^2"),
-      SJ_F("filter.accel_bias_walk_m_per_s2_per_sqrt_s", filter.accel_bias_walk_m_per_s2_per_sqrt_s,
-           "m/s^2/sqrt(s)"),
-      // Stiffness targets (stiffness_targets.hpp).
-      SJ_D("stiffness.stiffness_pressure_min_kPa", stiffness_limits.stiffness_pressure_min_kPa, "kPa", false),
-      SJ_D("stiffness.stiffness_pressure_max_kPa", stiffness_limits.stiffness_pressure_max_kPa, "kPa", false),
-      SJ_D("stiffness.pressure_min_kPa", stiffness_limits.pressure_min_kPa, "kPa", false),
-      SJ_D("stiffness.pressure_max_kPa", stiffness_limits.pressure_max_kPa, "kPa", false),
-      SJ_B("stiffness.explicit_slope", explicit_stiffness_slope),
-      SJ_D("stiffness.slope_kPa_per_rad", stiffness_slope_kPa_per_rad, "kPa/rad", false),
-      SJ_D("stiffness_curve.k0_Nm_per_rad", stiffness_curve.k0_Nm_per_rad, "N m/rad", false),
-      SJ_D("stiffness_curve.k1_Nm_per_rad_per_kPa", stiffness_curve.k1_Nm_per_rad_per_kPa, "N m/rad/kPa", false),
-      SJ_D("stiffness_curve.k2_Nm_per_rad_per_kPa2", stiffness_curve.k2_Nm_per_rad_per_kPa2, "N m/rad/kPa^2", false),
-      // Supervisor.
-      SJ_F("supervisor.command_timeout_s", supervisor.command_timeout_s, "s"),
-      SJ_F("supervisor.max_sensor_age_s", supervisor.max_sensor_age_s, "s"),
-      SJ_F("supervisor.over_pressure_kPa", supervisor.over_pressure_kPa, "kPa"),
-      // The plant monitor (core/include/softjoint/joint/plant_monitor.hpp).
-      SJ_F("monitor.response_command", supervisor.monitor.response_command, "1"),
-      SJ_F("monitor.response_settle_s", supervisor.monitor.response_settle_s, "s"),
-      SJ_F("monitor.response_window_s", supervisor.monitor.response_window_s, "s"),
-      SJ_F("monitor.response_min_change_kPa", supervisor.monitor.response_min_change_kPa, "kPa"),
-      SJ_F("monitor.response_vent_floor_kPa", supervisor.monitor.response_vent_floor_kPa, "kPa"),
-      SJ_F("monitor.max_still_rate_rad_per_s", supervisor.monitor.max_still_rate_rad_per_s, "rad/s"),
-      SJ_F("monitor.leak_window_s", supervisor.monitor.leak_window_s, "s"),
-      SJ_F("monitor.leak_command", supervisor.monitor.leak_command, "1"),
-      SJ_F("monitor.leak_max_change_kPa", supervisor.monitor.leak_max_change_kPa, "kPa"),
-      SJ_F("monitor.leak_still_rate_rad_per_s", supervisor.monitor.leak_still_rate_rad_per_s, "rad/s"),
-      SJ_I("monitor.frozen_samples", supervisor.monitor.frozen_samples, "samples"),
-      SJ_F("monitor.gyro_full_scale_rad_per_s", supervisor.monitor.gyro_full_scale_rad_per_s, "rad/s"),
-      SJ_F("monitor.accel_full_scale_m_per_s2", supervisor.monitor.accel_full_scale_m_per_s2, "m/s^2"),
-      SJ_F("monitor.bias_window_s", supervisor.monitor.bias_window_s, "s"),
-      SJ_F("monitor.gyro_bias_max_rad_per_s", supervisor.monitor.gyro_bias_max_rad_per_s, "rad/s"),
-      SJ_F("monitor.max_still_spread_rad_per_s", supervisor.monitor.max_still_spread_rad_per_s, "rad/s"),
-      SJ_F("monitor.accel_norm_tolerance_m_per_s2", supervisor.monitor.accel_norm_tolerance_m_per_s2, "m/s^2"),
-  };
-  return table;
+const ParameterDef* find_file_parameter(const std::string& key) {
+  const ParameterDef* p = joint::find_parameter(key.c_str());
+  return p != nullptr && in_files(*p) ? p : nullptr;
 }
 
-#undef SJ_D
-#undef SJ_F
-#undef SJ_I
-#undef SJ_B
-#undef SJ_E
+std::string range_text(const ParameterDef& p) {
+  std::string text = "[" + format_number(p.min, false) + ", " + format_number(p.max, false) + "]";
+  if (p.unit[0] != '\0') text += std::string(" ") + p.unit;
+  return text;
+}
 
-const Field* find_field(const std::string& key) {
-  for (const Field& f : fields()) {
-    if (key == f.key) return &f;
+std::string enum_choices(const ParameterDef& p) {
+  std::string out;
+  for (uint8_t i = 0; i < p.enum_count; ++i) out += (i == 0 ? "" : "|") + std::string(p.enum_names[i]);
+  return out;
+}
+
+std::string unit_column(const ParameterDef& p) {
+  if (p.kind == FieldKind::kBool) return "true|false";
+  if (p.kind == FieldKind::kEnum) return enum_choices(p);
+  return p.unit;
+}
+
+// A number followed by letters ("1.3 rad", "75deg"): the unit belongs in the key, not the value.
+bool is_number_with_unit(const std::string& text) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  std::strtod(begin, &end);
+  if (end == begin) return false;
+  while (*end == ' ' || *end == '\t') ++end;
+  return std::isalpha(static_cast<unsigned char>(*end)) != 0;
+}
+
+// The value `text` for parameter `p` as the table stores it (enumerations by index). False with a reason.
+bool parse_value(const ParameterDef& p, const std::string& text, double* out, std::string* error) {
+  const std::string key = p.name;
+  if (p.kind == FieldKind::kBool) {
+    if (text == "true" || text == "1") {
+      *out = 1.0;
+    } else if (text == "false" || text == "0") {
+      *out = 0.0;
+    } else {
+      *error = "'" + key + "' needs true or false, got '" + text + "'";
+      return false;
+    }
+    return true;
   }
-  return nullptr;
+  if (p.kind == FieldKind::kEnum) {
+    for (uint8_t i = 0; i < p.enum_count; ++i) {
+      if (text == p.enum_names[i]) {
+        *out = i;
+        return true;
+      }
+    }
+    *error = "'" + key + "' must be one of " + enum_choices(p) + ", got '" + text + "'";
+    return false;
+  }
+  double d = 0.0;
+  if (!sim::parse_double(text, &d) || !std::isfinite(d)) {
+    if (is_number_with_unit(text)) {
+      *error = "'" + key + "' takes a plain number in " + (p.unit[0] != '\0' ? p.unit : "its unit") +
+               " (the unit is in the key), got '" + text + "'";
+    } else {
+      *error = "'" + key + "' needs a finite number, got '" + text + "'";
+    }
+    return false;
+  }
+  const protocol::ParamStatus status = joint::check_parameter_value(p, d);
+  if (status == protocol::ParamStatus::kNotInteger) {
+    *error = "'" + key + "' needs an integer, got '" + text + "'";
+    return false;
+  }
+  if (status != protocol::ParamStatus::kOk) {
+    *error = "'" + key + "' = " + text + " is outside " + range_text(p);
+    return false;
+  }
+  // A value that a float flushes to zero or to a subnormal would be lost.
+  if (p.kind == FieldKind::kFloat && d != 0.0 &&
+      std::fabs(d) < static_cast<double>(std::numeric_limits<float>::min())) {
+    *error = "'" + key + "' is a float: " + text + " is below its smallest normal value";
+    return false;
+  }
+  *out = d;
+  return true;
 }
 
-struct Name {
-  const char* text;
-  int value;
-};
-const Name kMpcModels[] = {{"equilibrium_plane", static_cast<int>(model::ModelStructure::kEquilibriumPlane)},
-                           {"paper", static_cast<int>(model::ModelStructure::kPaper)}};
-const Name kDiscretizations[] = {{"tustin", static_cast<int>(model::Discretization::kTustin)},
-                                 {"zoh", static_cast<int>(model::Discretization::kZeroOrderHold)}};
-const Name kFilterModels[] = {{"constant_velocity", static_cast<int>(joint::FilterModel::kConstantVelocity)},
-                              {"paper_torque", static_cast<int>(joint::FilterModel::kPaperTorque)},
-                              {"equilibrium_plane", static_cast<int>(joint::FilterModel::kEquilibriumPlane)}};
-
-template <std::size_t N>
-bool name_to_value(const Name (&names)[N], const std::string& text, int* out) {
-  for (const Name& n : names) {
-    if (text == n.text) {
-      *out = n.value;
-      return true;
+std::string unknown_key_reason(const std::string& key) {
+  const ParameterDef* p = joint::find_parameter(key.c_str());
+  if (p != nullptr) {
+    return "'" + key + "' is " + (p->read_only ? "read-only" : "the node's own parameter (set it over the bus)") +
+           ", not a controller key";
+  }
+  // "mpc_limit.theta_max = 1.3": the key without its unit.
+  for (std::size_t i = 0; i < joint::parameter_count(); ++i) {
+    const ParameterDef& q = joint::parameters()[i];
+    const std::string name = q.name;
+    if (in_files(q) && name.size() > key.size() + 1 && name.compare(0, key.size(), key) == 0 &&
+        name[key.size()] == '_') {
+      return "unknown key '" + key + "': the unit is in the key, '" + name + "' (" + unit_column(q) + ")";
     }
   }
-  return false;
-}
-
-template <std::size_t N>
-const char* value_to_name(const Name (&names)[N], int value) {
-  for (const Name& n : names) {
-    if (value == n.value) return n.text;
-  }
-  return "?";
-}
-
-std::string format_double(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.17g", v);
-  return buf;
+  return "unknown key '" + key + "'";
 }
 
 }  // namespace
 
+std::string format_number(double v, bool is_float) {
+  char buf[64];
+  if (std::fabs(v) < 1e15 && std::floor(v) == v) {
+    std::snprintf(buf, sizeof buf, "%.0f", v);  // integral values without an exponent ("500", not "5e+02")
+    return buf;
+  }
+  for (int precision = 1; precision <= 17; ++precision) {
+    std::snprintf(buf, sizeof buf, "%.*g", precision, v);
+    const double back = std::strtod(buf, nullptr);
+    if (is_float ? static_cast<float>(back) == static_cast<float>(v) : back == v) break;
+  }
+  return buf;
+}
+
 const std::vector<ConfigKey>& controller_config_keys() {
   static const std::vector<ConfigKey> keys = [] {
     std::vector<ConfigKey> out;
-    for (const Field& f : fields()) out.push_back(ConfigKey{f.key, f.unit, f.required});
+    for (std::size_t i = 0; i < joint::parameter_count(); ++i) {
+      const ParameterDef& p = joint::parameters()[i];
+      if (in_files(p)) out.push_back(ConfigKey{p.name, unit_column(p), p.required});
+    }
     return out;
   }();
   return keys;
@@ -213,86 +153,92 @@ const std::vector<ConfigKey>& controller_config_keys() {
 
 bool set_controller_config_value(ControllerConfig* config, const std::string& key, const std::string& value,
                                  std::string* error) {
-  const Field* f = find_field(key);
-  if (f == nullptr) {
-    *error = "unknown key '" + key + "'";
+  const ParameterDef* p = find_file_parameter(key);
+  if (p == nullptr) {
+    *error = unknown_key_reason(key);
     return false;
   }
-  int enum_value = 0;
-  switch (f->kind) {
-    case Kind::kDouble:
-    case Kind::kFloat: {
-      double d = 0.0;
-      if (!sim::parse_double(value, &d) || !std::isfinite(d)) {
-        *error = "'" + key + "' needs a finite number, got '" + value + "'";
-        return false;
-      }
-      if (f->kind == Kind::kDouble) {
-        f->d(*config) = d;
-        return true;
-      }
-      // Narrowed only what float holds: beyond its range the cast is undefined (and would be written back as
-      // inf), and a value that flushes to zero or to a subnormal would be lost.
-      const double magnitude = std::fabs(d);
-      if (magnitude > static_cast<double>(std::numeric_limits<float>::max()) ||
-          (d != 0.0 && magnitude < static_cast<double>(std::numeric_limits<float>::min()))) {
-        *error = "'" + key + "' is a float: " + value + " is outside its range";
-        return false;
-      }
-      f->f(*config) = static_cast<float>(d);
-      return true;
-    }
-    case Kind::kInt: {
-      double d = 0.0;
-      if (!sim::parse_double(value, &d) || !std::isfinite(d) || d != std::floor(d) || std::fabs(d) > 1e9) {
-        *error = "'" + key + "' needs an integer, got '" + value + "'";
-        return false;
-      }
-      f->i(*config) = static_cast<int>(d);
-      return true;
-    }
-    case Kind::kBool:
-      if (value == "true" || value == "1") {
-        f->b(*config) = true;
-      } else if (value == "false" || value == "0") {
-        f->b(*config) = false;
-      } else {
-        *error = "'" + key + "' needs true or false, got '" + value + "'";
-        return false;
-      }
-      return true;
-    case Kind::kMpcModel:
-      if (!name_to_value(kMpcModels, value, &enum_value)) break;
-      config->mpc_model = static_cast<model::ModelStructure>(enum_value);
-      return true;
-    case Kind::kDiscretization:
-      if (!name_to_value(kDiscretizations, value, &enum_value)) break;
-      config->discretization = static_cast<model::Discretization>(enum_value);
-      return true;
-    case Kind::kFilterModel:
-      if (!name_to_value(kFilterModels, value, &enum_value)) break;
-      config->filter_model = static_cast<joint::FilterModel>(enum_value);
-      return true;
-  }
-  *error = "'" + key + "' must be one of " + f->unit + ", got '" + value + "'";
-  return false;
+  double d = 0.0;
+  if (!parse_value(*p, value, &d, error)) return false;
+  p->set(config, d);
+  return true;
 }
 
 bool get_controller_config_value(const ControllerConfig& config, const std::string& key, std::string* value) {
-  const Field* f = find_field(key);
-  if (f == nullptr) return false;
-  // The accessors take a mutable reference; reading through a copy keeps `config` const.
-  ControllerConfig c = config;
-  switch (f->kind) {
-    case Kind::kDouble: *value = format_double(f->d(c)); break;
-    case Kind::kFloat: *value = format_double(static_cast<double>(f->f(c))); break;
-    case Kind::kInt: *value = std::to_string(f->i(c)); break;
-    case Kind::kBool: *value = f->b(c) ? "true" : "false"; break;
-    case Kind::kMpcModel: *value = value_to_name(kMpcModels, static_cast<int>(c.mpc_model)); break;
-    case Kind::kDiscretization: *value = value_to_name(kDiscretizations, static_cast<int>(c.discretization)); break;
-    case Kind::kFilterModel: *value = value_to_name(kFilterModels, static_cast<int>(c.filter_model)); break;
-  }
+  const ParameterDef* p = find_file_parameter(key);
+  if (p == nullptr) return false;
+  *value = format_parameter_value(*p, p->get(config));
   return true;
+}
+
+std::string format_parameter_value(const joint::ParameterDef& p, double value) {
+  switch (p.kind) {
+    case FieldKind::kBool: return value != 0.0 ? "true" : "false";
+    case FieldKind::kEnum: {
+      const int i = static_cast<int>(value);
+      return i >= 0 && i < p.enum_count ? p.enum_names[i] : "?";
+    }
+    case FieldKind::kFloat: return format_number(value, true);
+    case FieldKind::kInt:
+    case FieldKind::kNode:
+    case FieldKind::kDouble: return format_number(value, false);
+  }
+  return "?";
+}
+
+std::vector<std::string> check_controller_config_text(const std::string& text, const std::string& source,
+                                                      bool require_model) {
+  std::vector<std::string> problems;
+  std::vector<std::string> seen;
+  std::istringstream in(text);
+  std::string line;
+  int number = 0;
+  auto trim = [](std::string t) {
+    const auto b = t.find_first_not_of(" \t\r");
+    if (b == std::string::npos) return std::string();
+    const auto e = t.find_last_not_of(" \t\r");
+    return t.substr(b, e - b + 1);
+  };
+  while (std::getline(in, line)) {
+    ++number;
+    const std::string where = source + " line " + std::to_string(number) + ": ";
+    const std::string body = trim(line.substr(0, line.find('#')));
+    if (body.empty()) continue;
+    const auto eq = body.find('=');
+    if (eq == std::string::npos) {
+      problems.push_back(where + "expected 'key = value', got '" + body + "'");
+      continue;
+    }
+    const std::string key = trim(body.substr(0, eq));
+    const std::string value = trim(body.substr(eq + 1));
+    if (key.empty() || value.empty()) {
+      problems.push_back(where + "expected 'key = value', got '" + body + "'");
+      continue;
+    }
+    bool duplicate = false;
+    for (const std::string& k : seen) duplicate = duplicate || k == key;
+    if (duplicate) {
+      problems.push_back(where + "'" + key + "' given twice");
+      continue;
+    }
+    seen.push_back(key);
+    const ParameterDef* p = find_file_parameter(key);
+    if (p == nullptr) {
+      problems.push_back(where + unknown_key_reason(key));
+      continue;
+    }
+    double d = 0.0;
+    std::string reason;
+    if (!parse_value(*p, value, &d, &reason)) problems.push_back(where + reason);
+  }
+  if (require_model) {
+    for (const ConfigKey& k : controller_config_keys()) {
+      bool present = false;
+      for (const std::string& s : seen) present = present || s == k.key;
+      if (k.required && !present) problems.push_back(source + ": missing required key '" + k.key + "'");
+    }
+  }
+  return problems;
 }
 
 bool apply_controller_config_entries(const sim::KvMap& entries, const std::string& source, ControllerConfig* config,
@@ -316,9 +262,9 @@ bool load_controller_config_text(const std::string& text, const std::string& sou
     *error = source + " " + reason;
     return false;
   }
-  for (const Field& f : fields()) {
-    if (f.required && entries.find(f.key) == entries.end()) {
-      *error = source + ": missing required key '" + std::string(f.key) + "'";
+  for (const ConfigKey& k : controller_config_keys()) {
+    if (k.required && entries.find(k.key) == entries.end()) {
+      *error = source + ": missing required key '" + k.key + "'";
       return false;
     }
   }
@@ -350,10 +296,10 @@ bool load_controller_config(const std::string& path, const std::vector<std::stri
 
 std::string format_controller_config(const ControllerConfig& config) {
   std::string out;
-  for (const Field& f : fields()) {
+  for (const ConfigKey& k : controller_config_keys()) {
     std::string value;
-    get_controller_config_value(config, f.key, &value);
-    out += std::string(f.key) + " = " + value + "  # " + f.unit + "\n";
+    get_controller_config_value(config, k.key, &value);
+    out += k.key + " = " + value + (k.unit.empty() ? "" : "  # " + k.unit) + "\n";
   }
   return out;
 }

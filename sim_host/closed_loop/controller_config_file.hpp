@@ -2,21 +2,21 @@
 // Loads a joint::ControllerConfig from a controller parameter file (the format tools/sysid writes,
 // sim_host/params/controller_identified.ini) plus "key=value" overrides.
 //
-// The file must hold the eight JointParams keys (inertia_kg_m2, damping_Nm_s_per_rad, stiffness_Nm_per_rad,
-// alpha1_rad, alpha2_rad_per_kPa, alpha3_rad_per_kPa, pressure_pole_per_s, pressure_gain_per_s): the model is
-// never defaulted silently. Every other field of ControllerConfig has an optional key (prefix.member, units in
-// the name; controller_config_keys() lists them) and keeps the ControllerConfig default when absent. Unknown
-// keys are errors. Enumerations take names: mpc_model = equilibrium_plane | paper, discretization = tustin |
-// zoh, filter_model = constant_velocity | paper_torque | equilibrium_plane; booleans take true | false.
+// The keys, their units, ranges and defaults are the parameter table's (core: joint/parameter_table.hpp): every
+// parameter that fills a ControllerConfig field is a key (prefix.member, units in the name), and keeps the
+// table's default (ControllerConfig{}) when absent. The file must hold the keys the table marks required (the
+// eight JointParams keys): the model is never defaulted silently. Unknown keys are errors. Enumerations take
+// names (mpc_model = equilibrium_plane | paper, ...); booleans take true | false.
 //
-// Errors say where: "FILE line N: reason" or "override 'k=v': reason". The loader checks syntax and value
-// types only; JointController::configure() judges the values (it returns a ConfigError).
+// Errors say where: "FILE line N: reason" or "override 'k=v': reason". The loader checks syntax, value types and
+// the table's range of each key; JointController::configure() judges the whole (it returns a ConfigError).
 
 #include <string>
 #include <vector>
 
 #include "kv_file.hpp"
 #include "softjoint/joint/controller_config.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 
 namespace softjoint::closed_loop {
 
@@ -26,7 +26,8 @@ struct ConfigKey {
   bool required;  // the joint model's keys
 };
 
-// Every key the loader accepts, in a stable order.
+// Every key the loader accepts, in the table's order; `unit` is the unit, or the choices of a boolean or an
+// enumeration.
 const std::vector<ConfigKey>& controller_config_keys();
 
 // Sets one field. False with a reason for an unknown key or a value of the wrong type.
@@ -36,6 +37,20 @@ bool set_controller_config_value(joint::ControllerConfig* config, const std::str
 // The current value of a key as text that set_controller_config_value() reads back to the same value.
 // False for an unknown key.
 bool get_controller_config_value(const joint::ControllerConfig& config, const std::string& key, std::string* value);
+
+// The shortest decimal text that the loader reads back to exactly `v` (as a float through double when
+// `is_float`, as set_controller_config_value converts it); integral values without an exponent.
+std::string format_number(double v, bool is_float);
+
+// A table value as a file writes it (the shortest text that reads back to the same value; names for
+// enumerations, true/false for booleans).
+std::string format_parameter_value(const joint::ParameterDef& p, double value);
+
+// Every bad line of a parameter file, each "SOURCE line N: reason" (syntax, a key given twice, an unknown key, a
+// key without its unit, a value of the wrong type, with a unit in it, or outside the table's range), plus the
+// required keys that are missing when `require_model`. Empty when the file is good.
+std::vector<std::string> check_controller_config_text(const std::string& text, const std::string& source,
+                                                      bool require_model);
 
 // Applies parsed entries on top of *config (required keys are not checked). `source` names the origin in errors.
 bool apply_controller_config_entries(const sim::KvMap& entries, const std::string& source,

@@ -35,8 +35,7 @@
 #include "sensor_inputs.hpp"
 #include "softjoint/joint/joint_node.hpp"
 #include "softjoint/protocol/message_fields.hpp"
-#include "softjoint/protocol/param_table.hpp"
-#include "softjoint/protocol/params.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 
 namespace softjoint::experiments {
 
@@ -98,8 +97,8 @@ class Soak {
     // (a fixed offset drawn per sensor plus noise), allowed here up to 4 standard deviations of each.
     r_->over_pressure_limit_kPa = static_cast<double>(boot_config_.supervisor.over_pressure_kPa) +
                                   4e-3 * (plant_params_.pressure_offset_sd_Pa + plant_params_.pressure_noise_sd_Pa);
-    for (std::size_t i = 0; i < proto::kParamCount; ++i) {
-      node_->get_param(proto::kParamTable[i].id, &boot_params_[i]);
+    for (std::size_t i = 0; i < joint::parameter_count() && i < kMaxParams; ++i) {
+      node_->get_param(joint::parameters()[i].bus_id, &boot_params_[i]);
     }
     next_fault_us_ = us(exp_interval(kPlantFaultEvery_s));
     next_stop_us_ = us(exp_interval(kStopEvery_s));
@@ -248,20 +247,20 @@ class Soak {
     // Parameters whose values near the boot ones keep the joint working; sometimes a value outside the table.
     static constexpr uint16_t kIds[] = {2, 13, 20, 21, 22, 23, 30, 31};
     const uint16_t id = kIds[below(sizeof kIds / sizeof kIds[0])];
-    const proto::ParamInfo* info = proto::find_param(id);
+    const joint::ParameterDef* info = joint::find_parameter(id);
     std::size_t index = 0;
-    while (proto::kParamTable[index].id != id) ++index;
+    while (joint::parameters()[index].bus_id != id) ++index;
     const float boot = boot_params_[index];
     if (below(5) == 0) {
       p.param_id = id;
-      p.value = info->max + 1.0f + std::fabs(info->max);  // outside the table: refused
+      p.value = static_cast<float>(info->max + 1.0 + std::fabs(info->max));  // outside the table: refused
     } else if (id == 2) {
       static constexpr float kRates[] = {0.0f, 50.0f, 100.0f, 200.0f, 500.0f};
       p.param_id = id;
       p.value = kRates[below(5)];
     } else {
       p.param_id = id;
-      p.value = std::fmin(info->max, std::fmax(info->min, boot * static_cast<float>(uniform(0.9, 1.1))));
+      p.value = static_cast<float>(std::fmin(info->max, std::fmax(info->min, static_cast<double>(boot) * uniform(0.9, 1.1))));
     }
     const bool was_armed = armed();
     (was_armed ? r_->param_sets_armed : r_->param_sets_disarmed) += 1;
@@ -308,7 +307,7 @@ class Soak {
     } else if (pick < 70) {
       proto::ParamRequest p;
       p.op = proto::ParamOp::kGet;
-      p.param_id = proto::kParamTable[below(static_cast<uint32_t>(proto::kParamCount))].id;
+      p.param_id = joint::parameters()[below(static_cast<uint32_t>(joint::parameter_count()))].bus_id;
       ++r_->param_gets;
       send(p, proto::MessageKind::kParamRequest);
     } else if (pick < 72) {
@@ -535,7 +534,8 @@ class Soak {
   std::unique_ptr<joint::JointController> controller_;
   std::unique_ptr<joint::JointNode> node_;
   joint::ControllerConfig boot_config_;
-  float boot_params_[proto::kParamCount] = {};
+  static constexpr std::size_t kMaxParams = 128;  // above joint::parameter_count() (checked by the soak test)
+  float boot_params_[kMaxParams] = {};
   uint64_t now_us_ = 0;
   uint64_t next_fault_us_ = 0, next_stop_us_ = 0, next_silence_us_ = 0;
   uint64_t silence_until_us_ = 0, flood_until_us_ = 0, fault_until_us_ = 0;

@@ -28,7 +28,7 @@
 #include "fuzz_check.hpp"
 #include "softjoint/joint/firmware_limits.hpp"
 #include "softjoint/joint/joint_node.hpp"
-#include "softjoint/protocol/params.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 
 namespace sj = softjoint;
 namespace proto = softjoint::protocol;
@@ -210,9 +210,9 @@ struct Harness {
         r.op = in.u8() & 1u ? proto::ParamOp::kSet : proto::ParamOp::kGet;
         if (r.op == proto::ParamOp::kSet && param_sets++ >= kMaxParamSetsPerInput) r.op = proto::ParamOp::kGet;
         const uint8_t which = in.u8();
-        const proto::ParamInfo& info = proto::kParamTable[which % proto::kParamCount];
-        r.param_id = which >= 240 ? in.u16() : info.id;
-        r.value = in.value(info.min, info.max);
+        const sj::joint::ParameterDef& info = sj::joint::parameters()[which % sj::joint::parameter_count()];
+        r.param_id = which >= 240 ? in.u16() : info.bus_id;
+        r.value = in.value(static_cast<float>(info.min), static_cast<float>(info.max));
         system(r);
         break;
       }

@@ -16,6 +16,7 @@ import struct
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SPEC_PATH = os.path.join(ROOT, "protocol", "softjoint.json")
+PARAMS_PATH = os.path.join(ROOT, "protocol", "params.json")  # the one parameter table's list (softjoint_params)
 GENERATE_PATH = os.path.join(ROOT, "protocol", "generate.py")
 
 PSI_TO_KPA = 6.894757293168361
@@ -26,18 +27,18 @@ class ProtocolError(ValueError):
     pass
 
 
-def _annotate(spec):
-    """generate.py's validation and signal roles (raw ranges, factors), so both read the JSON the same way."""
+def _load(spec_path, params_path):
+    """generate.py's loading (the messages and the parameter table's list), validation and signal roles (raw
+    ranges, factors), so both read the JSON the same way."""
     loader = importlib.util.spec_from_file_location("softjoint_generate", GENERATE_PATH)
     module = importlib.util.module_from_spec(loader)
     loader.loader.exec_module(module)
-    return module.annotate(spec)
+    return module.load(spec_path, params_path)
 
 
 class Protocol:
-    def __init__(self, spec_path=SPEC_PATH):
-        with open(spec_path, encoding="utf-8") as f:
-            self.spec = _annotate(json.load(f))
+    def __init__(self, spec_path=SPEC_PATH, params_path=PARAMS_PATH):
+        self.spec = _load(spec_path, params_path)
         layout = self.spec["id_layout"]
         self.node_min, self.node_max = layout["node_min"], layout["node_max"]
         self.reserved_from = layout["reserved_from"]

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "softjoint/protocol/params.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 
 namespace softjoint::joint {
 namespace {
@@ -86,6 +86,14 @@ proto::MpcStatus telemetry_mpc_status(const ControllerStatus& s) {
 
 constexpr uint32_t kMaxTelemetryRateHz = 1000;  // one telemetry pair per 1 kHz tick at most
 
+// The node's own parameters (parameter_table.cpp, kind kNode), and the bladder limits that carry over to the
+// stiffness targets.
+constexpr uint16_t kNodeIdId = 1;
+constexpr uint16_t kTelemetryRateId = 2;
+constexpr uint16_t kFirmwareBuildId = 50;
+constexpr uint16_t kPressureMinId = 22;
+constexpr uint16_t kPressureMaxId = 23;
+
 }  // namespace
 
 const char* to_string(JointNodeSettingsStatus status) {
@@ -101,9 +109,9 @@ const char* to_string(JointNodeSettingsStatus status) {
 
 JointNodeSettingsStatus validate(const JointNodeSettings& s) {
   if (!proto::is_valid_node(s.node_id)) return JointNodeSettingsStatus::kBadNodeId;
-  const proto::ParamInfo* rate = proto::find_param(proto::param_id::kTelemetryRateHz);
+  const ParameterDef* rate = find_parameter(kTelemetryRateId);
   if (s.telemetry_rate_hz > kMaxTelemetryRateHz ||
-      (rate != nullptr && static_cast<float>(s.telemetry_rate_hz) > rate->max)) {
+      (rate != nullptr && static_cast<double>(s.telemetry_rate_hz) > rate->max)) {
     return JointNodeSettingsStatus::kBadTelemetryRate;
   }
   if (s.heartbeat_period_us == 0) return JointNodeSettingsStatus::kBadHeartbeatPeriod;
@@ -132,7 +140,6 @@ ConfigError JointNode::boot(const ControllerConfig& config, const JointNodeSetti
   plant_node_id_ = settings.node_id;
   const ConfigError error = controller_->configure(config);
   if (error == ConfigError::kOk) {
-    config_ = config;
     boot_stiffness_ = config.stiffness_limits;
   } else {
     controller_->fail_boot();
@@ -465,80 +472,49 @@ bool JointNode::pop_tx(proto::CanFrame* frame) {
 // ---- Parameters ----------------------------------------------------------------------------------------------
 
 bool JointNode::get_param(uint16_t id, float* value) const {
-  namespace pid = proto::param_id;
-  const ControllerConfig& c = config_;
-  float v = 0.0f;
-  switch (id) {
-    case pid::kNodeId: v = static_cast<float>(settings_.node_id); break;
-    case pid::kTelemetryRateHz: v = static_cast<float>(settings_.telemetry_rate_hz); break;
-    case pid::kCommandTimeoutS: v = c.supervisor.command_timeout_s; break;
-    case pid::kMpcWeightQ: v = static_cast<float>(c.mpc_weights.angle_per_rad2); break;
-    case pid::kMpcWeightR: v = static_cast<float>(c.mpc_weights.velocity_per_rad2_s2); break;
-    case pid::kMpcWeightS: v = static_cast<float>(c.mpc_weights.pressure_per_kPa2); break;
-    case pid::kMpcDpMaxKPa: v = static_cast<float>(c.mpc_limits.pressure_step_max_kPa); break;
-    case pid::kThetaMinRad: v = static_cast<float>(c.mpc_limits.theta_min_rad); break;
-    case pid::kThetaMaxRad: v = static_cast<float>(c.mpc_limits.theta_max_rad); break;
-    case pid::kPressureMinKPa: v = static_cast<float>(c.mpc_limits.pressure_min_kPa); break;
-    case pid::kPressureMaxKPa: v = static_cast<float>(c.mpc_limits.pressure_max_kPa); break;
-    case pid::kPidKp: v = c.pid.kp_per_kPa; break;
-    case pid::kPidKi: v = c.pid.ki_per_kPa_s; break;
-    case pid::kPidKd: v = c.pid.kd_s_per_kPa; break;
-    // 0 means "the slope from the model's plane" (no explicit M).
-    case pid::kStiffnessMKPaPerRad:
-      v = c.explicit_stiffness_slope ? static_cast<float>(c.stiffness_slope_kPa_per_rad) : 0.0f;
-      break;
-    case pid::kFirmwareBuild: v = static_cast<float>(settings_.firmware_build); break;
-    default: return false;
+  const ParameterDef* def = find_parameter(id);
+  if (def == nullptr) return false;
+  double v = 0.0;
+  if (def->get != nullptr) {
+    v = def->get(controller_->config());
+  } else if (id == kNodeIdId) {
+    v = settings_.node_id;
+  } else if (id == kTelemetryRateId) {
+    v = settings_.telemetry_rate_hz;
+  } else if (id == kFirmwareBuildId) {
+    v = settings_.firmware_build;
+  } else {
+    return false;  // not reachable: every node parameter is handled above (joint_node_test reads them all)
   }
-  if (value != nullptr) *value = v;
+  if (value != nullptr) *value = static_cast<float>(v);
   return true;
 }
 
 proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
-  namespace pid = proto::param_id;
-  const proto::ParamInfo* info = proto::find_param(id);
-  if (info == nullptr) return proto::ParamStatus::kUnknownId;
-  const proto::ParamStatus table = proto::check_param_set(*info, value, controller_->state_machine().armed());
+  const ParameterDef* def = find_parameter(id);
+  if (def == nullptr) return proto::ParamStatus::kUnknownId;
+  const double d = static_cast<double>(value);
+  const proto::ParamStatus table = check_parameter_set(*def, d, controller_->state_machine().armed());
   if (table != proto::ParamStatus::kOk) return table;
 
   // Node-only parameters: the controller is not involved, but the armed rule above still applies.
-  if (id == pid::kNodeId) {
-    settings_.node_id = static_cast<uint8_t>(value);
-    return proto::ParamStatus::kOk;
-  }
-  if (id == pid::kTelemetryRateHz) {
-    settings_.telemetry_rate_hz = static_cast<uint32_t>(value);
-    restart_telemetry_ = true;  // telemetry from the next tick at the new rate; the heartbeat keeps its period
-    return proto::ParamStatus::kOk;
+  if (def->set == nullptr) {
+    if (id == kNodeIdId) {
+      settings_.node_id = static_cast<uint8_t>(value);
+      return proto::ParamStatus::kOk;
+    }
+    if (id == kTelemetryRateId) {
+      settings_.telemetry_rate_hz = static_cast<uint32_t>(value);
+      restart_telemetry_ = true;  // telemetry from the next tick at the new rate; the heartbeat keeps its period
+      return proto::ParamStatus::kOk;
+    }
+    return proto::ParamStatus::kReadOnly;  // not reachable: the table marks the rest read-only
   }
 
-  ControllerConfig c = config_;
-  const double d = static_cast<double>(value);
-  switch (id) {
-    case pid::kCommandTimeoutS: c.supervisor.command_timeout_s = value; break;
-    case pid::kMpcWeightQ: c.mpc_weights.angle_per_rad2 = d; break;
-    case pid::kMpcWeightR: c.mpc_weights.velocity_per_rad2_s2 = d; break;
-    case pid::kMpcWeightS: c.mpc_weights.pressure_per_kPa2 = d; break;
-    case pid::kMpcDpMaxKPa: c.mpc_limits.pressure_step_max_kPa = d; break;
-    case pid::kThetaMinRad: c.mpc_limits.theta_min_rad = d; break;
-    case pid::kThetaMaxRad: c.mpc_limits.theta_max_rad = d; break;
-    case pid::kPressureMinKPa:
-      c.mpc_limits.pressure_min_kPa = d;
-      carry_bladder_limits(&c);
-      break;
-    case pid::kPressureMaxKPa:
-      c.mpc_limits.pressure_max_kPa = d;
-      carry_bladder_limits(&c);
-      break;
-    case pid::kPidKp: c.pid.kp_per_kPa = value; break;
-    case pid::kPidKi: c.pid.ki_per_kPa_s = value; break;
-    case pid::kPidKd: c.pid.kd_s_per_kPa = value; break;
-    case pid::kStiffnessMKPaPerRad:
-      c.explicit_stiffness_slope = value != 0.0f;
-      c.stiffness_slope_kPa_per_rad = d;
-      break;
-    default: return proto::ParamStatus::kReadOnly;  // not reachable: the table marks the rest read-only
-  }
+  // The controller's configuration is the controller's: a modified copy goes through configure().
+  ControllerConfig c = controller_->config();
+  def->set(&c, d);
+  if (id == kPressureMinId || id == kPressureMaxId) carry_bladder_limits(&c);
   const ConfigError error = controller_->configure(c);
   if (error == ConfigError::kArmed) {
     counters_.last_config_error = error;
@@ -548,7 +524,6 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
     counters_.last_config_error = error;
     return proto::ParamStatus::kOutOfRange;
   }
-  config_ = c;
   return proto::ParamStatus::kOk;
 }
 

@@ -1,7 +1,7 @@
 #include "softjoint_fw/app/joint_app.hpp"
 
 #include "softjoint/protocol/messages.hpp"
-#include "softjoint/protocol/param_table.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 
 namespace softjoint::fw::app {
 namespace {
@@ -170,11 +170,12 @@ void JointApp::background() {
   if (!store_pending_) return;
   store_pending_ = false;
   ParameterRecord record;
-  for (const protocol::ParamInfo& info : protocol::kParamTable) {
+  for (std::size_t i = 0; i < joint::parameter_count(); ++i) {
+    const joint::ParameterDef& info = joint::parameters()[i];
     if (!info.persisted || info.read_only || record.count >= ParameterRecord::kCapacity) continue;
     float value = 0.0f;
-    if (!node_.get_param(info.id, &value)) continue;
-    record.entries[record.count].id = info.id;
+    if (!node_.get_param(info.bus_id, &value)) continue;
+    record.entries[record.count].id = info.bus_id;
     record.entries[record.count].value = value;
     ++record.count;
   }

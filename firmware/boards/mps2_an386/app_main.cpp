@@ -26,7 +26,7 @@
 
 #include "cmsdk_watchdog.hpp"
 #include "mps2_port.hpp"
-#include "softjoint_fw/app/default_controller_config.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 #include "softjoint_fw/app/joint_app.hpp"
 #include "softjoint_fw/app/watchdog_timeout.hpp"
 #include "softjoint_fw/instruction_counter.hpp"
@@ -130,10 +130,9 @@ int main() {
   g_hang_test = watchdog && board::has_word(cmdline, "watchdog-test") &&
                 g_reset_cause == protocol::ResetCause::kPowerOn;
 
-  joint::ControllerConfig config;
-  fw::app::default_controller_config(&config);
+  const joint::ControllerConfig config;  // the table's defaults (joint/parameter_table.hpp)
   joint::JointNodeSettings settings;
-  settings.firmware_build = fw::app::kDefaultConfigBuild;
+  settings.firmware_build = joint::default_configuration_hash();
   settings.reset_cause = g_reset_cause;
   const joint::ConfigError boot = g_app.boot(config, settings);
   fw::semihosting::ConsolePrinter out;

@@ -18,7 +18,7 @@
 #include "param_flash.hpp"
 #include "pins.hpp"
 #include "pressure_adc.hpp"
-#include "softjoint_fw/app/default_controller_config.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 #include "softjoint_fw/app/joint_app.hpp"
 #include "softjoint_fw/app/watchdog_timeout.hpp"
 #include "softjoint_fw/instruction_counter.hpp"
@@ -82,10 +82,9 @@ int main() {
   g_boot_status.imu = static_cast<uint32_t>(g_imu.open(board::icm42688::Config{}));
   g_boot_status.imu_who_am_i = g_imu.who_am_i();
 
-  joint::ControllerConfig config;
-  fw::app::default_controller_config(&config);
+  const joint::ControllerConfig config;  // the table's defaults (joint/parameter_table.hpp)
   joint::JointNodeSettings settings;
-  settings.firmware_build = fw::app::kDefaultConfigBuild;
+  settings.firmware_build = joint::default_configuration_hash();
   settings.reset_cause = g_boot_status.watchdog_reset != 0U ? protocol::ResetCause::kWatchdog : protocol::ResetCause::kPowerOn;
   g_boot_status.config = static_cast<uint32_t>(g_app.boot(config, settings));
   g_boot_status.params = static_cast<uint32_t>(g_params.record_status());

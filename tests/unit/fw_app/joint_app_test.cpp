@@ -10,13 +10,12 @@
 #include <memory>
 
 #include "softjoint/protocol/messages.hpp"
-#include "softjoint/protocol/param_table.hpp"
-#include "softjoint_fw/app/default_controller_config.hpp"
 
 namespace softjoint::fw::app {
 namespace {
 
 namespace proto = protocol;
+constexpr uint16_t kTelemetryRateId = 2;  // the parameter table's telemetry_rate_hz
 constexpr uint8_t kNode = 1;
 
 class FakePort final : public BoardPort {
@@ -82,8 +81,7 @@ proto::CanFrame frame(const M& m) {
 class JointAppTest : public ::testing::Test {
  protected:
   void boot() {
-    joint::ControllerConfig config;
-    default_controller_config(&config);
+    const joint::ControllerConfig config;  // the firmware's: the table's defaults
     ASSERT_EQ(app_.boot(config, joint::JointNodeSettings{}), joint::ConfigError::kOk);
   }
   // Sensors of a joint at rest at 0 rad, 20 kPa in both bladders.
@@ -218,7 +216,6 @@ TEST_F(JointAppTest, AStepDueWhileTheLastSolveRunsIsAnOverrunInTheHeartbeat) {
 // by the controller and the app and flagged in the next heartbeat (and only in that one).
 TEST_F(JointAppTest, AnExhaustedBudgetIsCountedAndFlaggedInTheHeartbeatWithoutAnOverrun) {
   joint::ControllerConfig config;
-  default_controller_config(&config);
   config.mpc_settings.work_budget = control::mpc::kMinimumWorkBudget;
   config.mpc_settings.max_iterations = 1000;
   ASSERT_EQ(app_.boot(config, joint::JointNodeSettings{}), joint::ConfigError::kOk);
@@ -284,7 +281,7 @@ TEST_F(JointAppTest, ParameterFramesWaitForTheMpcAndAcceptedSetsAreStored) {
   ASSERT_TRUE(app_.mailbox().busy());
   proto::ParamRequest get;
   get.op = proto::ParamOp::kGet;
-  get.param_id = proto::param_id::kTelemetryRateHz;
+  get.param_id = kTelemetryRateId;
   port_.system_in.push_back(frame(get));
   port_.system_in.push_back(frame(proto::VersionRequest{}));
   port_.system_out.clear();
@@ -308,7 +305,7 @@ TEST_F(JointAppTest, ParameterFramesWaitForTheMpcAndAcceptedSetsAreStored) {
   tick();
   proto::ParamRequest set;
   set.op = proto::ParamOp::kSet;
-  set.param_id = proto::param_id::kTelemetryRateHz;
+  set.param_id = kTelemetryRateId;
   set.value = 50.0f;
   port_.system_in.push_back(frame(set));
   tick();
@@ -317,7 +314,7 @@ TEST_F(JointAppTest, ParameterFramesWaitForTheMpcAndAcceptedSetsAreStored) {
   EXPECT_EQ(port_.stores, 1);
   bool found = false;
   for (int i = 0; i < port_.stored.count; ++i) {
-    if (port_.stored.entries[i].id == proto::param_id::kTelemetryRateHz) {
+    if (port_.stored.entries[i].id == kTelemetryRateId) {
       found = true;
       EXPECT_EQ(port_.stored.entries[i].value, 50.0f);
     }
@@ -330,11 +327,11 @@ TEST_F(JointAppTest, ParameterFramesWaitForTheMpcAndAcceptedSetsAreStored) {
 TEST_F(JointAppTest, StoredParametersAreAppliedAtBoot) {
   port_.has_stored = true;
   port_.stored.count = 2;
-  port_.stored.entries[0] = {proto::param_id::kTelemetryRateHz, 20.0f};
+  port_.stored.entries[0] = {kTelemetryRateId, 20.0f};
   port_.stored.entries[1] = {9999, 1.0f};  // unknown id: skipped
   boot();
   float v = 0.0f;
-  ASSERT_TRUE(app_.node().get_param(proto::param_id::kTelemetryRateHz, &v));
+  ASSERT_TRUE(app_.node().get_param(kTelemetryRateId, &v));
   EXPECT_EQ(v, 20.0f);
   EXPECT_EQ(app_.stats().params_restored, 1u);
 }

@@ -7,13 +7,20 @@
 #include <limits>
 #include <vector>
 
-#include "softjoint/protocol/params.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 
 namespace softjoint::joint {
 namespace {
 
 namespace proto = protocol;
 constexpr uint8_t kNode = 7;
+
+// Bus ids of the parameter table (parameter_table.cpp) these tests use.
+namespace param_id {
+constexpr uint16_t kNodeId = 1, kTelemetryRateHz = 2, kCommandTimeoutS = 3, kMpcWeightQ = 10, kMpcWeightR = 11,
+                   kMpcWeightS = 12, kThetaMinRad = 20, kThetaMaxRad = 21, kPressureMinKPa = 22, kPressureMaxKPa = 23,
+                   kPidKp = 30, kStiffnessSlope = 40, kFirmwareBuild = 50, kExplicitSlope = 60;
+}  // namespace param_id
 
 template <typename M>
 proto::CanFrame frame_of(const M& message, uint8_t node = kNode) {
@@ -256,7 +263,7 @@ TEST_F(JointNodeTest, GarbageFramesAreCountedAndChangeNothing) {
   EXPECT_EQ(node_.on_system_frame(bad_enum, now_us_), FrameOutcome::kMalformed);
   EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kOutOfRange);
 
-  proto::CanFrame nan_value = param_frame(proto::ParamOp::kSet, proto::param_id::kCommandTimeoutS, 1.0f);
+  proto::CanFrame nan_value = param_frame(proto::ParamOp::kSet, param_id::kCommandTimeoutS, 1.0f);
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::memcpy(&nan_value.data[4], &nan, 4);
   EXPECT_EQ(node_.on_system_frame(nan_value, now_us_), FrameOutcome::kMalformed);
@@ -341,37 +348,89 @@ TEST_F(JointNodeTest, VersionReply) {
 
 TEST_F(JointNodeTest, ParamGetReturnsConfiguredValues) {
   tick();
-  auto r = param(proto::ParamOp::kGet, proto::param_id::kCommandTimeoutS);
+  auto r = param(proto::ParamOp::kGet, param_id::kCommandTimeoutS);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_FLOAT_EQ(r.value, config_.supervisor.command_timeout_s);
-  r = param(proto::ParamOp::kGet, proto::param_id::kNodeId);
+  r = param(proto::ParamOp::kGet, param_id::kNodeId);
   EXPECT_FLOAT_EQ(r.value, kNode);
-  r = param(proto::ParamOp::kGet, proto::param_id::kFirmwareBuild);
+  r = param(proto::ParamOp::kGet, param_id::kFirmwareBuild);
   EXPECT_FLOAT_EQ(r.value, 1234.0f);
-  r = param(proto::ParamOp::kGet, proto::param_id::kPidKp);
+  r = param(proto::ParamOp::kGet, param_id::kPidKp);
   EXPECT_FLOAT_EQ(r.value, config_.pid.kp_per_kPa);
   r = param(proto::ParamOp::kGet, 999);
   EXPECT_EQ(r.status, proto::ParamStatus::kUnknownId);
   // Every parameter of the table can be read.
-  for (const auto& info : proto::kParamTable) EXPECT_TRUE(node_.get_param(info.id, nullptr)) << info.name;
+  for (std::size_t i = 0; i < parameter_count(); ++i) {
+    EXPECT_TRUE(node_.get_param(parameters()[i].bus_id, nullptr)) << parameters()[i].name;
+  }
 }
 
 TEST_F(JointNodeTest, ParamSetWhileDisarmedReachesTheController) {
   tick();
-  auto r = param(proto::ParamOp::kSet, proto::param_id::kCommandTimeoutS, 1.25f);
+  auto r = param(proto::ParamOp::kSet, param_id::kCommandTimeoutS, 1.25f);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_FLOAT_EQ(r.value, 1.25f);
   EXPECT_FLOAT_EQ(controller_.config().supervisor.command_timeout_s, 1.25f);
-  r = param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 120.0f);
+  r = param(proto::ParamOp::kSet, param_id::kPressureMaxKPa, 120.0f);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.pressure_max_kPa, 120.0);
-  r = param(proto::ParamOp::kSet, proto::param_id::kStiffnessMKPaPerRad, -30.0f);
+  r = param(proto::ParamOp::kSet, param_id::kStiffnessSlope, -30.0f);
+  EXPECT_EQ(r.status, proto::ParamStatus::kOk);
+  EXPECT_FALSE(controller_.config().explicit_stiffness_slope);
+  r = param(proto::ParamOp::kSet, param_id::kExplicitSlope, 1.0f);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_TRUE(controller_.config().explicit_stiffness_slope);
   EXPECT_DOUBLE_EQ(controller_.config().stiffness_slope_kPa_per_rad, -30.0);
-  r = param(proto::ParamOp::kSet, proto::param_id::kMpcWeightQ, 2000.0f);
+  r = param(proto::ParamOp::kSet, param_id::kMpcWeightQ, 2000.0f);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_DOUBLE_EQ(controller_.config().mpc_weights.angle_per_rad2, 2000.0);
+}
+
+// One map: every parameter of the table that fills a ControllerConfig field reads that field over the bus, and a
+// set of it (disarmed, to a value in range that configure() accepts) changes that field and no other.
+TEST_F(JointNodeTest, EveryTableParameterGetsAndSetsItsField) {
+  tick();
+  int sets_accepted = 0;
+  for (std::size_t i = 0; i < parameter_count(); ++i) {
+    const ParameterDef& p = parameters()[i];
+    if (p.get == nullptr) continue;
+    float value = 0.0f;
+    ASSERT_TRUE(node_.get_param(p.bus_id, &value)) << p.name;
+    EXPECT_EQ(value, static_cast<float>(p.get(controller_.config()))) << p.name;
+    const ControllerConfig before = controller_.config();
+    // A nearby value in range: the default nudged by 1 % (or to 1 from 0 for a flag), clamped.
+    double v = p.type == ParamType::kFloat32 ? p.get(before) * 1.01 + (p.max - p.min) * 1e-6 : p.get(before) + 1.0;
+    if (v > p.max) v = p.type == ParamType::kFloat32 ? p.get(before) * 0.99 - (p.max - p.min) * 1e-6 : p.get(before) - 1.0;
+    if (v < p.min || v > p.max) continue;
+    const float sent = static_cast<float>(v);
+    if (node_.set_param(p.bus_id, sent) != proto::ParamStatus::kOk) {
+      // Refused by configure(): nothing changed.
+      for (std::size_t j = 0; j < parameter_count(); ++j) {
+        const ParameterDef& q = parameters()[j];
+        if (q.get != nullptr) {
+          EXPECT_EQ(q.get(controller_.config()), q.get(before)) << p.name << " moved " << q.name;
+        }
+      }
+      continue;
+    }
+    ++sets_accepted;
+    EXPECT_EQ(p.get(controller_.config()), static_cast<double>(sent)) << p.name;
+    ASSERT_TRUE(node_.get_param(p.bus_id, &value));
+    EXPECT_EQ(value, sent) << p.name;
+    ASSERT_EQ(controller_.configure(before), ConfigError::kOk) << p.name;  // back for the next one
+  }
+  EXPECT_GT(sets_accepted, 60);
+}
+
+// The node keeps no copy: a configuration given to the controller directly is what the bus reads.
+TEST_F(JointNodeTest, ParamGetReadsTheControllersConfiguration) {
+  tick();
+  ControllerConfig c = controller_.config();
+  c.pid.ki_per_kPa_s = 0.75f;
+  ASSERT_EQ(controller_.configure(c), ConfigError::kOk);
+  float value = 0.0f;
+  ASSERT_TRUE(node_.get_param(31, &value));
+  EXPECT_EQ(value, 0.75f);
 }
 
 TEST_F(JointNodeTest, ParamSetWhileArmedIsRefusedAndChangesNothing) {
@@ -379,24 +438,24 @@ TEST_F(JointNodeTest, ParamSetWhileArmedIsRefusedAndChangesNothing) {
   node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_);
   tick();
   ASSERT_TRUE(controller_.state_machine().armed());
-  const auto r = param(proto::ParamOp::kSet, proto::param_id::kCommandTimeoutS, 1.25f);
+  const auto r = param(proto::ParamOp::kSet, param_id::kCommandTimeoutS, 1.25f);
   EXPECT_EQ(r.status, proto::ParamStatus::kBusyArmed);
   EXPECT_FLOAT_EQ(r.value, config_.supervisor.command_timeout_s);
   EXPECT_FLOAT_EQ(controller_.config().supervisor.command_timeout_s, config_.supervisor.command_timeout_s);
-  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 10.0f).status,
+  EXPECT_EQ(param(proto::ParamOp::kSet, param_id::kTelemetryRateHz, 10.0f).status,
             proto::ParamStatus::kBusyArmed);
   EXPECT_EQ(node_.counters().param_refused, 2u);
 }
 
 TEST_F(JointNodeTest, ParamSetCannotRaiseCompiledLimits) {
   tick();
-  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 200.0f).status,
+  EXPECT_EQ(param(proto::ParamOp::kSet, param_id::kPressureMaxKPa, 200.0f).status,
             proto::ParamStatus::kOutOfRange);
-  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kThetaMaxRad, 1.6f).status,
+  EXPECT_EQ(param(proto::ParamOp::kSet, param_id::kThetaMaxRad, 1.6f).status,
             proto::ParamStatus::kOutOfRange);
-  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kFirmwareBuild, 1.0f).status,
+  EXPECT_EQ(param(proto::ParamOp::kSet, param_id::kFirmwareBuild, 1.0f).status,
             proto::ParamStatus::kReadOnly);
-  EXPECT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 10.5f).status,
+  EXPECT_EQ(param(proto::ParamOp::kSet, param_id::kTelemetryRateHz, 10.5f).status,
             proto::ParamStatus::kNotInteger);
   EXPECT_EQ(param(proto::ParamOp::kSet, 999, 1.0f).status, proto::ParamStatus::kUnknownId);
   EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.pressure_max_kPa, config_.mpc_limits.pressure_max_kPa);
@@ -405,8 +464,8 @@ TEST_F(JointNodeTest, ParamSetCannotRaiseCompiledLimits) {
 TEST_F(JointNodeTest, ParamSetRefusedByConfigureKeepsTheOldConfig) {
   tick();
   // Inside the table's range, but theta_min above theta_max is an invalid MPC configuration.
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kThetaMaxRad, 0.0f).status, proto::ParamStatus::kOk);
-  const auto r = param(proto::ParamOp::kSet, proto::param_id::kThetaMinRad, 0.0f);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kThetaMaxRad, 0.0f).status, proto::ParamStatus::kOk);
+  const auto r = param(proto::ParamOp::kSet, param_id::kThetaMinRad, 0.0f);
   if (r.status == proto::ParamStatus::kOk) {
     // Equal limits are valid for the MPC; then the config must carry them.
     EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.theta_min_rad, 0.0);
@@ -416,9 +475,9 @@ TEST_F(JointNodeTest, ParamSetRefusedByConfigureKeepsTheOldConfig) {
     EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.theta_min_rad, config_.mpc_limits.theta_min_rad);
   }
   // All MPC weights zero is refused by the MPC: the last one can't be set to 0.
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kMpcWeightQ, 0.0f).status, proto::ParamStatus::kOk);
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kMpcWeightR, 0.0f).status, proto::ParamStatus::kOk);
-  const auto s = param(proto::ParamOp::kSet, proto::param_id::kMpcWeightS, 0.0f);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kMpcWeightQ, 0.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kMpcWeightR, 0.0f).status, proto::ParamStatus::kOk);
+  const auto s = param(proto::ParamOp::kSet, param_id::kMpcWeightS, 0.0f);
   EXPECT_EQ(s.status, proto::ParamStatus::kOutOfRange);
   EXPECT_EQ(node_.counters().last_config_error, ConfigError::kMpc);
   EXPECT_GT(controller_.config().mpc_weights.pressure_per_kPa2, 0.0);
@@ -428,7 +487,7 @@ TEST_F(JointNodeTest, ParamSetRefusedByConfigureKeepsTheOldConfig) {
 // the table allows 0-50: the minimum was not carried into the stiffness limits as the maximum was.
 TEST_F(JointNodeTest, PressureMinimumIsCarriedIntoTheStiffnessLimits) {
   tick();
-  const auto r = param(proto::ParamOp::kSet, proto::param_id::kPressureMinKPa, 20.0f);
+  const auto r = param(proto::ParamOp::kSet, param_id::kPressureMinKPa, 20.0f);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_FLOAT_EQ(r.value, 20.0f);
   EXPECT_DOUBLE_EQ(controller_.config().mpc_limits.pressure_min_kPa, 20.0);
@@ -447,13 +506,13 @@ TEST_F(JointNodeTest, PressureMinimumIsCarriedIntoTheStiffnessLimits) {
 // range cut to the bladder limits, not a ratchet).
 TEST_F(JointNodeTest, StiffnessRangeFollowsThePressureLimitsBothWays) {
   tick();
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 66.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kPressureMaxKPa, 66.0f).status, proto::ParamStatus::kOk);
   EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_max_kPa, 66.0);
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMaxKPa, 137.9f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kPressureMaxKPa, 137.9f).status, proto::ParamStatus::kOk);
   // The parameter travels as float: 137.9f is a little below the boot's 137.9, and the range is cut to it.
   EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_max_kPa, static_cast<double>(137.9f));
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMinKPa, 30.0f).status, proto::ParamStatus::kOk);
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kPressureMinKPa, 0.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kPressureMinKPa, 30.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kPressureMinKPa, 0.0f).status, proto::ParamStatus::kOk);
   EXPECT_DOUBLE_EQ(controller_.config().stiffness_limits.stiffness_pressure_min_kPa,
                    config_.stiffness_limits.stiffness_pressure_min_kPa);
 }
@@ -461,7 +520,7 @@ TEST_F(JointNodeTest, StiffnessRangeFollowsThePressureLimitsBothWays) {
 // Found by the soak: a telemetry rate set restarted the heartbeat's schedule too (an extra, early heartbeat).
 TEST_F(JointNodeTest, ATelemetryRateSetKeepsTheHeartbeatPeriod) {
   for (int i = 0; i < 150; ++i) tick();  // heartbeats at 1 ms and 101 ms
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
   sent_.clear();
   sent_at_us_.clear();
   for (int i = 0; i < 300; ++i) tick();
@@ -476,7 +535,7 @@ TEST_F(JointNodeTest, ATelemetryRateSetKeepsTheHeartbeatPeriod) {
 
 TEST_F(JointNodeTest, TelemetryAtTheConfiguredRate) {
   tick();
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kTelemetryRateHz, 50.0f).status, proto::ParamStatus::kOk);
   sent_.clear();
   for (int i = 0; i < 1000; ++i) tick();
   const auto state = sent_of(proto::MessageKind::kTelemetryState);
@@ -485,7 +544,7 @@ TEST_F(JointNodeTest, TelemetryAtTheConfiguredRate) {
   EXPECT_EQ(control.size(), 50u);
   EXPECT_NEAR(state.back().telemetry_state.pressure_0_kPa, controller_.status().pressure_kPa[0], 0.02f);
   EXPECT_EQ(control.back().telemetry_control.mpc_status, proto::MpcStatus::kNotRun);
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 0.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kTelemetryRateHz, 0.0f).status, proto::ParamStatus::kOk);
   sent_.clear();
   for (int i = 0; i < 100; ++i) tick();
   EXPECT_TRUE(sent_of(proto::MessageKind::kTelemetryState).empty());
@@ -567,10 +626,10 @@ TEST_F(JointNodeTest, EveryCommandIsAcknowledgedWithItsReason) {
   proto::DirectPressure dp;
   dp.pressure_d0_kPa = 200.0f;  // above P_max
   EXPECT_EQ(ack_of(frame_of(dp)).reason, proto::AckReason::kOutOfRange);
-  EXPECT_EQ(ack_of(param_frame(proto::ParamOp::kSet, proto::param_id::kPidKp, 50.0f)).reason,
+  EXPECT_EQ(ack_of(param_frame(proto::ParamOp::kSet, param_id::kPidKp, 50.0f)).reason,
             proto::AckReason::kArmed);
   EXPECT_EQ(ack_of(param_frame(proto::ParamOp::kGet, 999, 0.0f)).reason, proto::AckReason::kUnknownParam);
-  EXPECT_TRUE(ack_of(param_frame(proto::ParamOp::kGet, proto::param_id::kPidKp, 0.0f)).accepted);
+  EXPECT_TRUE(ack_of(param_frame(proto::ParamOp::kGet, param_id::kPidKp, 0.0f)).accepted);
   EXPECT_TRUE(ack_of(frame_of(proto::EmergencyStop{})).accepted);
   tick();
   EXPECT_EQ(ack_of(arm_frame(proto::ArmAction::kArm)).reason, proto::AckReason::kFaultLatched);
@@ -598,7 +657,7 @@ TEST_F(JointNodeTest, EveryParamRequestGetsAResponseEvenNanInfBadOpOrShort) {
     EXPECT_EQ(acks().size(), 1u);
     return r.empty() ? proto::ParamResponse{} : r.back().param_response;
   };
-  const uint16_t id = proto::param_id::kCommandTimeoutS;
+  const uint16_t id = param_id::kCommandTimeoutS;
   for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
                     -std::numeric_limits<float>::infinity(), 2e9f}) {
     proto::CanFrame f = param_frame(proto::ParamOp::kSet, id, 1.0f);
@@ -628,7 +687,7 @@ TEST_F(JointNodeTest, EveryParamRequestGetsAResponseEvenNanInfBadOpOrShort) {
 
 TEST_F(JointNodeTest, NodeIdRenumbersTheSystemBusOnly) {
   tick();
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kNodeId, 9.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kNodeId, 9.0f).status, proto::ParamStatus::kOk);
   // The plant I/O bus is wiring: the sensors keep coming under the old id and are still taken.
   sent_.clear();
   for (int i = 0; i < 200; ++i) tick();  // tick() sends node kNode's sensor frames and checks they are accepted
@@ -646,7 +705,7 @@ TEST_F(JointNodeTest, NodeIdRenumbersTheSystemBusOnly) {
 }
 
 TEST_F(JointNodeTest, SolveTimeIsZeroInATelemetryPeriodWithoutASolve) {
-  ASSERT_EQ(param(proto::ParamOp::kSet, proto::param_id::kTelemetryRateHz, 100.0f).status, proto::ParamStatus::kOk);
+  ASSERT_EQ(param(proto::ParamOp::kSet, param_id::kTelemetryRateHz, 100.0f).status, proto::ParamStatus::kOk);
   auto run = [&](int ticks) {
     for (int i = 0; i < ticks; ++i) {
       tick();
@@ -677,7 +736,7 @@ TEST_F(JointNodeTest, SolveTimeIsZeroInATelemetryPeriodWithoutASolve) {
 
 TEST_F(JointNodeTest, NodeIdParameterMovesTheNode) {
   tick();
-  const auto r = param(proto::ParamOp::kSet, proto::param_id::kNodeId, 9.0f);
+  const auto r = param(proto::ParamOp::kSet, param_id::kNodeId, 9.0f);
   EXPECT_EQ(r.status, proto::ParamStatus::kOk);
   EXPECT_EQ(node_.settings().node_id, 9);
   EXPECT_EQ(node_.on_system_frame(arm_frame(proto::ArmAction::kArm), now_us_), FrameOutcome::kIgnored);

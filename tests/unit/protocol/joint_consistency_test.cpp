@@ -7,7 +7,6 @@
 #include "softjoint/joint/firmware_limits.hpp"
 #include "softjoint/joint/joint_state.hpp"
 #include "softjoint/protocol/messages.hpp"
-#include "softjoint/protocol/params.hpp"
 
 namespace sp = softjoint::protocol;
 namespace sj = softjoint::joint;
@@ -42,13 +41,6 @@ TEST(ProtocolJointConsistency, FaultBitsAreTheHeartbeatErrorBits) {
   EXPECT_EQ(sp::error_bit::kLeak, uint32_t{sj::kFaultLeak});
   EXPECT_EQ(sp::error_bit::kSensorFrozen, uint32_t{sj::kFaultSensorFrozen});
   EXPECT_EQ(sp::error_bit::kGyroBias, uint32_t{sj::kFaultGyroBias});
-}
-
-TEST(ProtocolJointConsistency, ParameterLimitsAreTheFirmwareLimits) {
-  EXPECT_EQ(sp::find_param(sp::param_id::kPressureMaxKPa)->max, sj::FirmwareLimits::kMaxPressure_kPa);
-  EXPECT_EQ(sp::find_param(sp::param_id::kThetaMaxRad)->max, sj::FirmwareLimits::kMaxAbsAngle_rad);
-  EXPECT_EQ(sp::find_param(sp::param_id::kThetaMinRad)->min, -sj::FirmwareLimits::kMaxAbsAngle_rad);
-  EXPECT_EQ(sp::find_param(sp::param_id::kCommandTimeoutS)->max, sj::FirmwareLimits::kMaxCommandTimeout_s);
 }
 
 TEST(ProtocolJointConsistency, MpcStatusHasTheSolverNumbers) {

@@ -1,6 +1,7 @@
 #pragma once
 // Everything the joint controller is configured with, in internal units. One struct so that a parameter file,
-// the bus's parameter table and the firmware's flash record all fill the same thing.
+// the bus and the firmware's flash record all fill the same thing, through the one parameter table
+// (parameter_table.hpp), which also holds every default.
 
 #include "softjoint/control/baseline/two_state_mpc.hpp"
 #include "softjoint/control/mpc/mpc_types.hpp"
@@ -51,18 +52,10 @@ struct ControllerConfig {
   double stiffness_slope_kPa_per_rad = 0.0;         // M when explicit
   SupervisorParams supervisor;
 
-  ControllerConfig() {
-    // Soft angle limits 5 deg inside the joint's +/-80 deg end stops.
-    mpc_limits.theta_min_rad = -1.309;
-    mpc_limits.theta_max_rad = 1.309;
-    // The equilibrium-plane model has a ~4 Hz pole pair; the filter's expansion of exp(A dt) needs short steps.
-    filter.gates.max_step_s = 0.005f;
-    // The loop tools/sysid identified a and b with (sim_host/params/controller_identified.ini).
-    pid.kp_per_kPa = 0.05f;
-    pid.ki_per_kPa_s = 0.5f;
-    pid.kd_s_per_kPa = 0.0f;
-    pid.derivative_filter_s = 0.005f;
-  }
+  // Every field that parameter_table.cpp lists gets the table's default: ControllerConfig{} is the configuration
+  // that ships (the identified model and the tuned values; sim_host/params/controller_tuned.ini says how they
+  // were found). Fields outside the table (the baseline's) keep their structs' defaults.
+  ControllerConfig();
 };
 
 enum class ConfigError : uint8_t {

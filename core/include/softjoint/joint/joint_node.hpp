@@ -13,9 +13,10 @@
 // frame's length and payload. Arming starts from a hold (JointController::arm). node_id renumbers the system bus
 // only: the plant I/O bus keeps the node id of the boot (it is the board's wiring).
 //
-// Parameters (param_request set) change only while disarmed: the table's compiled limits are checked first
-// (protocol::check_param_set), then a modified copy of the configuration goes through JointController::configure,
-// which refuses it while armed and checks it against FirmwareLimits again. Nothing is changed unless both agree.
+// Parameters (param_request get/set) go through the one parameter table (parameter_table.hpp): its compiled limits
+// are checked first (check_parameter_set), then a modified copy of the controller's configuration goes through
+// JointController::configure, which refuses it while armed and checks it against FirmwareLimits again. Nothing is
+// changed unless both agree. The node keeps no copy of the configuration: a get reads the controller's.
 
 #include <cstddef>
 #include <cstdint>
@@ -157,7 +158,6 @@ class JointNode {
   }
 
   JointController* controller_;
-  ControllerConfig config_;
   control::StiffnessLimits boot_stiffness_;  // the stiffness limits the joint booted with
   JointNodeSettings settings_;
   uint8_t plant_node_id_ = 1;  // the node id at boot: the plant I/O bus ignores later node_id sets

@@ -31,14 +31,14 @@ struct SensorReadings {
   estimation::ImuSample imu;
 };
 
-// The persisted parameters as (id, value) pairs of the bus's parameter table (protocol/param_table.hpp). The
+// The persisted parameters as (bus id, value) pairs of the parameter table (core's joint/parameter_table.hpp). The
 // board adds what its medium needs (the stm32f405: a flash sector with a CRC and protocol::kParamSchemaVersion).
 struct ParameterEntry {
   uint16_t id = 0;
   float value = 0.0f;
 };
 struct ParameterRecord {
-  static constexpr int kCapacity = 32;
+  static constexpr int kCapacity = 32;  // >= joint::persisted_parameter_count() (tests/unit/fw_app)
   int count = 0;
   ParameterEntry entries[kCapacity];
 };
