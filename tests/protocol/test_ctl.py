@@ -166,9 +166,9 @@ class CtlTest(unittest.TestCase):
         rc, _, err = self.ctl("mode", "mpc")  # the fake joint is idle
         self.assertEqual(rc, 1)
         self.assertIn("mode: refused: not_armed (the joint is not armed: arm first)", err)
-        rc, _, err = self.ctl("param", "set", "pressure_max_kPa", "500")
+        rc, _, err = self.ctl("param", "set", "mpc_limit.pressure_max_kPa", "500")
         self.assertEqual(rc, 1)
-        self.assertIn("pressure_max_kPa = 500: refused (out_of_range); limits [10, 138]", err)
+        self.assertIn("mpc_limit.pressure_max_kPa = 500: refused (out_of_range); limits [10, 138]", err)
 
     def test_no_acknowledgement_is_an_error(self):
         self.joint.stop_event.set()
@@ -205,19 +205,19 @@ class CtlTest(unittest.TestCase):
         self.assertFalse([m for m in self.joint.received if m[0] == "setpoint"])
 
     def test_params_get_set_and_refusals(self):
-        rc, out, _ = self.ctl("param", "get", "command_timeout_s")
-        self.assertEqual((rc, out.strip()), (0, "command_timeout_s = 0.5 s"))
+        rc, out, _ = self.ctl("param", "get", "supervisor.command_timeout_s")
+        self.assertEqual((rc, out.strip()), (0, "supervisor.command_timeout_s = 0.5 s"))
         rc, out, _ = self.ctl("param", "set", "telemetry_rate_hz", "200")
         self.assertEqual((rc, out.strip()), (0, "telemetry_rate_hz = 200 Hz"))
         rc, out, _ = self.ctl("param", "get", "2")  # by id
         self.assertEqual((rc, out.strip()), (0, "telemetry_rate_hz = 200 Hz"))
-        rc, out, _ = self.ctl("param", "set", "pressure_max_kPa", "500")
+        rc, out, _ = self.ctl("param", "set", "mpc_limit.pressure_max_kPa", "500")
         self.assertEqual(rc, 1)
         self.assertIn("[out_of_range]", out)
         rc, out, _ = self.ctl("param", "set", "node_id", "2.5")
         self.assertIn("[not_integer]", out)
         self.ctl("arm")
-        rc, out, _ = self.ctl("param", "set", "pid_kp", "3")
+        rc, out, _ = self.ctl("param", "set", "pid.kp_per_kPa", "3")
         self.assertEqual(rc, 1)
         self.assertIn("[busy_armed]", out)
         rc, _, err = self.ctl("param", "get", "no_such_param")

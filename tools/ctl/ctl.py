@@ -3,14 +3,14 @@
 carries rad and kPa.
 
   ./softjoint ctl arm                       ./softjoint ctl set --angle-deg 30 --stiffness-psig 10
-  ./softjoint ctl mode mpc                  ./softjoint ctl param get command_timeout_s
+  ./softjoint ctl mode mpc                  ./softjoint ctl param get supervisor.command_timeout_s
   ./softjoint ctl stream --duration 5       ./softjoint ctl record --log run.log --csv run.csv --duration 10
   ./softjoint ctl plot run.log --out run.png    ./softjoint ctl keepalive &   (operator heartbeat, 10 Hz)
   ./softjoint ctl arm --hold                (arm, keep the operator heartbeat going until Ctrl-C, disarm)
   ./softjoint ctl session < cmds.txt        (one command a line, the operator heartbeat on throughout)
   candump -L vcan0 | ./softjoint ctl decode -
 Every command waits for the joint's command_ack and says why it was refused (the AckReason).
-An armed joint faults after command_timeout_s without an operator_heartbeat: single commands do not keep it; use
+An armed joint faults after supervisor.command_timeout_s without an operator_heartbeat: single commands do not keep it; use
 `arm --hold`, `session` or `keepalive &`.
 Bus options: --interface socketcan|slcan|virtual (default socketcan), --channel (default vcan0), --node (default 1).
 Exit status: 0 done (and confirmed by the joint where a reply is expected), 1 no or negative reply, 2 bad usage.
@@ -217,7 +217,7 @@ def cmd_param(args, p, joint):
     if args.param_command == "list":
         for q in p.spec["params"]:
             flags = ("persisted " if q["persisted"] else "") + ("read-only" if q.get("read_only") else "")
-            print(f"{q['id']:5d} {q['name']:26s} {q['type']:8s} [{q['min']}, {q['max']}] default {q['default']} "
+            print(f"{q['id']:5d} {q['name']:52s} {q['type']:8s} [{q['min']}, {q['max']}] default {q['default']} "
                   f"{q['unit']} {flags}".rstrip())
         return 0
     info = p.param(args.key)
