@@ -53,7 +53,10 @@ TEST(ControllerConfigFile, FloatKeysRefuseValuesFloatCannotHold) {
   EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "1e39", &error));
   EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "-3.5e38", &error));
   EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "1e-50", &error));
-  EXPECT_TRUE(set_controller_config_value(&c, "pid.kp_per_kPa", "3.4e38", &error)) << error;
+  // The table's range (parameter_table.cpp) bounds every key well inside float's range.
+  EXPECT_FALSE(set_controller_config_value(&c, "pid.kp_per_kPa", "3.4e38", &error));
+  EXPECT_EQ(error, "'pid.kp_per_kPa' = 3.4e38 is outside [0, 10] 1/kPa");
+  EXPECT_TRUE(set_controller_config_value(&c, "pid.kp_per_kPa", "10", &error)) << error;
   EXPECT_TRUE(set_controller_config_value(&c, "pid.kp_per_kPa", "0", &error)) << error;
   EXPECT_FALSE(set_controller_config_value(&c, "mpc_period_ticks", "3e9", &error));
 }
@@ -146,6 +149,41 @@ TEST(ControllerConfigFile, ConfigErrorsNameTheKeyTheValueAndTheLimit) {
             "[0, 138] kPa (the firmware's compiled limit)");
   // Nothing single to blame: the error's own text.
   EXPECT_EQ(describe_config_error(joint::ControllerConfig{}, joint::ConfigError::kPid), "PID parameters invalid");
+}
+
+// The loader's keys are the table's: every table parameter that fills a ControllerConfig field, with its unit,
+// and nothing else (the node's own parameters are the bus's).
+TEST(ControllerConfigFile, KeysAreTheParameterTables) {
+  std::size_t fields = 0;
+  for (std::size_t i = 0; i < joint::parameter_count(); ++i) fields += joint::parameters()[i].set != nullptr ? 1u : 0u;
+  EXPECT_EQ(controller_config_keys().size(), fields);
+  for (const ConfigKey& k : controller_config_keys()) {
+    const joint::ParameterDef* p = joint::find_parameter(k.key.c_str());
+    ASSERT_NE(p, nullptr) << k.key;
+    EXPECT_EQ(k.required, p->required) << k.key;
+  }
+  joint::ControllerConfig c;
+  std::string error;
+  EXPECT_FALSE(set_controller_config_value(&c, "node_id", "3", &error));
+  EXPECT_NE(error.find("node's own parameter"), std::string::npos) << error;
+  EXPECT_FALSE(set_controller_config_value(&c, "mpc_limit.theta_max", "1.3", &error));
+  EXPECT_NE(error.find("'mpc_limit.theta_max_rad'"), std::string::npos) << error;
+  EXPECT_FALSE(set_controller_config_value(&c, "mpc_limit.theta_max_rad", "75 deg", &error));
+  EXPECT_NE(error.find("the unit is in the key"), std::string::npos) << error;
+}
+
+// --check reports every bad line, not the first one only.
+TEST(ControllerConfigFile, CheckNamesEveryBadLine) {
+  const auto problems = check_controller_config_text(
+      std::string(kModel) + "pid.kp_per_kPa = 100\nbogus = 1\noffset_free = true\nmpc.max_iterations = 2.5\n", "f.ini",
+      true);
+  ASSERT_EQ(problems.size(), 3u);
+  EXPECT_EQ(problems[0], "f.ini line 9: 'pid.kp_per_kPa' = 100 is outside [0, 10] 1/kPa");
+  EXPECT_EQ(problems[1], "f.ini line 10: unknown key 'bogus'");
+  EXPECT_EQ(problems[2], "f.ini line 12: 'mpc.max_iterations' needs an integer, got '2.5'");
+  EXPECT_TRUE(check_controller_config_text(kModel, "m", true).empty());
+  EXPECT_EQ(check_controller_config_text("offset_free = true\n", "o", true).size(), 8u);  // the model's keys
+  EXPECT_TRUE(check_controller_config_text("offset_free = true\n", "o", false).empty());
 }
 
 TEST(ControllerConfigFile, KeyTableHasTheEightRequiredModelKeys) {

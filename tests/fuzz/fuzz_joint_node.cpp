@@ -39,7 +39,8 @@ namespace {
 
 constexpr uint8_t kNode = 5;
 constexpr int kMaxTicksPerInput = 150;     // more than the harness's 100 ms command timeout
-constexpr int kMaxParamSetsPerInput = 2;   // enough for "set a limit, then arm" (defects 1, 2, 6)
+constexpr int kMaxParamSetsPerInput = 2;
+constexpr std::size_t kMaxParams = 128;  // above sj::joint::parameter_count() (checked at start-up)   // enough for "set a limit, then arm" (defects 1, 2, 6)
 constexpr int kOperatorHeartbeatTicks = 50;  // the harness's operator heartbeat, within the command timeout
 
 // Reads the fuzzer's bytes; past the end everything is 0.
@@ -238,7 +239,7 @@ struct Harness {
   void step(Bytes& in) {
     reset_attempted = false;
     const bool armed_before = controller.state_machine().armed();
-    float params_before[proto::kParamCount];
+    float params_before[kMaxParams];
     read_params(params_before);
     const uint16_t latched_before = controller.state_machine().latched_faults();
 
@@ -290,9 +291,10 @@ struct Harness {
   }
 
   void read_params(float* out) const {
-    for (std::size_t i = 0; i < proto::kParamCount; ++i) {
+    SJ_FUZZ_CHECK(sj::joint::parameter_count() <= kMaxParams);
+    for (std::size_t i = 0; i < sj::joint::parameter_count(); ++i) {
       out[i] = 0.0f;
-      node.get_param(proto::kParamTable[i].id, &out[i]);
+      node.get_param(sj::joint::parameters()[i].bus_id, &out[i]);
     }
   }
 
@@ -344,9 +346,9 @@ struct Harness {
       SJ_FUZZ_CHECK(latched == 0);
     }
     // Configuration only while disarmed.
-    float params_after[proto::kParamCount];
+    float params_after[kMaxParams];
     read_params(params_after);
-    for (std::size_t i = 0; i < proto::kParamCount; ++i) {
+    for (std::size_t i = 0; i < sj::joint::parameter_count(); ++i) {
       const bool same = params_after[i] == params_before[i] ||
                         (std::isnan(params_after[i]) && std::isnan(params_before[i]));
       if (!same) SJ_FUZZ_CHECK(!armed_before);

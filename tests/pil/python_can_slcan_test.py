@@ -5,7 +5,7 @@
   - the joint's heartbeat arrives every 100 ms of emulated time, decoded through the DBC (tools/ctl/sjproto.py):
     state idle, no error bits,
   - a version_request is answered with a version_reply carrying the protocol version,
-  - a param get of firmware_build (id 50) answers the hash of the compiled-in parameter file (nonzero),
+  - a param get of firmware_build (id 50) answers the hash of the compiled-in parameter table (nonzero),
   - closing the bus (python-can sends 'C') makes the board print its statistics and QEMU exit with status 0.
 
     python_can_slcan_test.py IMAGE.elf [--timeout S]
