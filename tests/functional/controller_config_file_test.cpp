@@ -95,7 +95,7 @@ TEST(ControllerConfigFile, ErrorsNameTheLineOrTheOverride) {
   EXPECT_NE(error.find("line 9"), std::string::npos);
   EXPECT_NE(error.find("integer"), std::string::npos);
   EXPECT_FALSE(load_controller_config_text(std::string(kModel) + "mpc_model = fancy\n", "f.ini", {}, &c, &error));
-  EXPECT_NE(error.find("equilibrium_plane|paper"), std::string::npos);
+  EXPECT_NE(error.find("paper|equilibrium_plane"), std::string::npos);
   EXPECT_FALSE(load_controller_config_text(std::string(kModel) + "pid.kp_per_kPa = abc\n", "f.ini", {}, &c, &error));
   EXPECT_NE(error.find("line 9"), std::string::npos);
   EXPECT_FALSE(load_controller_config_text(kModel, "f.ini", {"pid.kp_per_kPa=nan"}, &c, &error));

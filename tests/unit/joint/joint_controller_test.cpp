@@ -17,6 +17,9 @@ constexpr double kDegToRad = kPi / 180.0;
 class JointControllerTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    // The round-number model of JointParams{} (symmetric bladders), not the identified one ControllerConfig{}
+    // ships: the pressures expected below are this model's.
+    config_.joint = model::JointParams{};
     config_.joint.stiffness_Nm_per_rad = 25.0;
     plant_.joint = config_.joint;
     ASSERT_EQ(controller_.configure(config_), ConfigError::kOk);
