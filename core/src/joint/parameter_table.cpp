@@ -50,14 +50,15 @@ constexpr unsigned kRO = 4u;  // read-only
   P("pressure_gain_per_s", 107, joint.pressure_gain_per_s, "1/s", 0, 1e4, 13.5428428, kR)                           \
   /* Timing and model structure. */                                                                                 \
   P("inner_period_s", 110, inner_period_s, "s", 1e-4, 0.005, 0.001, 0)                                              \
-  P("mpc_period_ticks", 111, mpc_period_ticks, "", 1, 20, 3, 0)                                                     \
+  P("mpc_period_ticks", 111, mpc_period_ticks, "ticks", 1, 20, 3, 0)                                                \
+  P("sensor_latency_ticks", 117, sensor_latency_ticks, "ticks", 0, kMaxLatencyTicks, 8, 0)                          \
   P("mpc_model", 112, mpc_model, "", 0, 1, model::ModelStructure::kEquilibriumPlane, 0)                             \
   P("discretization", 113, discretization, "", 0, 1, model::Discretization::kTustin, 0)                             \
   P("filter_model", 114, filter_model, "", 0, 2, FilterModel::kEquilibriumPlane, 0)                                 \
   P("offset_free", 115, offset_free, "", 0, 1, true, 0)                                                             \
   P("unity_pressure_gain", 116, unity_pressure_gain, "", 0, 1, true, 0)                                             \
   /* MPC cost (mpc_types.hpp), limits and solver settings. */                                                       \
-  P("mpc_weight.input_rate_per_kPa2", 120, mpc_weights.input_rate_per_kPa2, "1/kPa^2", 0, 1e6, 2.0, 0)              \
+  P("mpc_weight.input_rate_per_kPa2", 120, mpc_weights.input_rate_per_kPa2, "1/kPa^2", 0, 1e6, 3.0, 0)              \
   P("mpc_weight.terminal_angle_per_rad2", 121, mpc_weights.terminal_angle_per_rad2, "1/rad^2", 0, 1e8, 0.0, 0)      \
   P("mpc_weight.terminal_velocity_per_rad2_s2", 122, mpc_weights.terminal_velocity_per_rad2_s2, "s^2/rad^2", 0, 1e8, \
     0.0, 0)                                                                                                          \
