@@ -18,7 +18,7 @@
 #include "controller_config_file.hpp"
 #include "softjoint/hal/linux/loopback_can_bus.hpp"
 #include "softjoint/protocol/messages.hpp"
-#include "softjoint/protocol/param_table.hpp"
+#include "softjoint/joint/parameter_table.hpp"
 #include "softjoint_fw/app/joint_app.hpp"
 
 namespace {
@@ -105,7 +105,7 @@ struct Board {
   std::unique_ptr<fw::app::JointApp> app;
 };
 
-constexpr uint16_t kRate = proto::param_id::kTelemetryRateHz;
+const uint16_t kRate = softjoint::joint::find_parameter("telemetry_rate_hz")->bus_id;
 
 // Boots a board on `file` and sets telemetry_rate_hz to 20 Hz over the bus; the set is stored.
 void store_rate_20(const std::string& file) {

@@ -26,6 +26,19 @@ struct StepResult {
 // A 30 deg step with the samples delay_ticks old when they reach the controller.
 StepResult delayed_step(int delay_ticks, int compensated_ticks) {
   ControllerConfig config;
+  // The configuration this test was written against (the structs' own defaults before ControllerConfig{} became
+  // the shipped one): the round-number model, no input-rate weight, 8 kPa steps, the filter's plain gates. The
+  // shipped tuning already damps this plant's step; here the latency prediction alone works against the ringing.
+  config.joint = model::JointParams{};
+  config.mpc_weights.input_rate_per_kPa2 = 0.0;
+  config.mpc_limits.pressure_step_max_kPa = 8.0;
+  config.filter.gates.accel_norm_tolerance_m_per_s2 = 3.0f;
+  config.filter.initial_bias_sigma_rad_per_s = 0.1f;
+  config.filter.disturbance_walk_rad_per_sqrt_s = 0.02f;
+  config.filter.angle_walk_rad_per_sqrt_s = 0.0f;
+  config.filter.gyro_innovation_gate_chi2 = 0.0f;
+  config.filter.initial_accel_bias_sigma_m_per_s2 = 0.2f;
+  config.stiffness_curve = control::StiffnessCurve{};
   config.joint.stiffness_Nm_per_rad = 25.0;
   config.sensor_latency_ticks = compensated_ticks;
   JointController controller;

@@ -40,7 +40,7 @@ enum class ParamRecordStatus : uint8_t {
 
 const char* to_string(ParamRecordStatus status);
 
-// One persisted parameter: an (id, value) pair of the bus's parameter table (protocol/param_table.hpp).
+// One persisted parameter: an (id, value) pair of the bus's parameter table (core's joint/parameter_table.hpp).
 struct ParameterEntry {
   uint16_t id = 0;
   float value = 0.0f;
