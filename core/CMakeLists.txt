@@ -12,6 +12,8 @@ softjoint_project_warnings(softjoint_core)
 # file that instantiates the solver for the firmware (the only one: mpc_solver.hpp declares it extern) is compiled
 # for speed.
 if(CMAKE_CROSSCOMPILING)
+  # The parameter table without its names and units on the boards (parameter_table.cpp says why).
+  set_source_files_properties(src/joint/parameter_table.cpp PROPERTIES COMPILE_DEFINITIONS SOFTJOINT_PARAMETER_TEXT=0)
   set_source_files_properties(src/control/mpc/mpc_solver_float20.cpp PROPERTIES COMPILE_OPTIONS -O2)
   # The inner tick (tick_inner) and the 2-state baseline MPC live here; kept at -O2 for the tick's budget, and
   # so are the parts of the 1 kHz path that live elsewhere: the joint filter's step, the PID loops and the

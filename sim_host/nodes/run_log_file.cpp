@@ -83,8 +83,8 @@ bool read_run_log(const std::string& path, closed_loop::RunLog* log, std::string
   log->seed = h.seed;
   log->rows.resize(h.rows);
   log->refusals.resize(h.refusals);
-  auto read = [&f](void* data, size_t size, size_t count) {
-    return count == 0 || std::fread(data, size, count, f.get()) == count;
+  auto read = [&f](void* data, size_t item_bytes, size_t count) {
+    return count == 0 || std::fread(data, item_bytes, count, f.get()) == count;
   };
   bool ok = read(log->scenario.data(), 1, h.name_length);
   ok = ok && read(log->rows.data(), sizeof(closed_loop::LogRow), h.rows);

@@ -155,7 +155,7 @@ TEST(ControllerConfigFile, ConfigErrorsNameTheKeyTheValueAndTheLimit) {
 // and nothing else (the node's own parameters are the bus's).
 TEST(ControllerConfigFile, KeysAreTheParameterTables) {
   std::size_t fields = 0;
-  for (std::size_t i = 0; i < joint::parameter_count(); ++i) fields += joint::parameters()[i].set != nullptr ? 1u : 0u;
+  for (std::size_t i = 0; i < joint::parameter_count(); ++i) fields += joint::parameters()[i].fills_config() ? 1u : 0u;
   EXPECT_EQ(controller_config_keys().size(), fields);
   for (const ConfigKey& k : controller_config_keys()) {
     const joint::ParameterDef* p = joint::find_parameter(k.key.c_str());

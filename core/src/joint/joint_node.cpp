@@ -461,7 +461,7 @@ bool JointNode::get_param(uint16_t id, float* value) const {
   const ParameterDef* def = find_parameter(id);
   if (def == nullptr) return false;
   double v = 0.0;
-  if (def->get != nullptr) {
+  if (def->fills_config()) {
     v = def->get(controller_->config());
   } else if (id == kNodeIdId) {
     v = settings_.node_id;
@@ -484,7 +484,7 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
   if (table != proto::ParamStatus::kOk) return table;
 
   // Node-only parameters: the controller is not involved, but the armed rule above still applies.
-  if (def->set == nullptr) {
+  if (!def->fills_config()) {
     if (id == kNodeIdId) {
       settings_.node_id = static_cast<uint8_t>(value);
       return proto::ParamStatus::kOk;

@@ -1,6 +1,7 @@
 #include "softjoint/joint/parameter_table.hpp"
 
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <type_traits>
 #include <utility>
@@ -201,7 +202,7 @@ constexpr ParamType bus_type_of() {
 }
 
 template <typename T>
-double to_double(T v) {
+constexpr double to_double(T v) {
   if constexpr (std::is_enum_v<T>) {
     return static_cast<double>(static_cast<int>(v));
   } else if constexpr (std::is_same_v<T, bool>) {
@@ -211,43 +212,52 @@ double to_double(T v) {
   }
 }
 
-// `v` has passed check_parameter_value (finite, in range, integral where the type is).
-template <typename T>
-T from_double(double v) {
-  if constexpr (std::is_enum_v<T>) {
-    return static_cast<T>(static_cast<int>(v));
-  } else if constexpr (std::is_same_v<T, bool>) {
-    return v != 0.0;
-  } else {
-    return static_cast<T>(v);
-  }
-}
+
+// The boards' images carry no names or units (core/CMakeLists.txt sets SOFTJOINT_PARAMETER_TEXT=0 there): their
+// bus speaks ids, and the 97 names and units would cost about 3.5 KB of a flash budget of 96 KiB.
+#ifndef SOFTJOINT_PARAMETER_TEXT
+#define SOFTJOINT_PARAMETER_TEXT 1
+#endif
+#if SOFTJOINT_PARAMETER_TEXT
+#define SJ_TEXT(TEXT) TEXT
+#else
+#define SJ_TEXT(TEXT) ""
+#endif
 
 #define SJ_FIELD_T(FIELD) std::remove_reference_t<decltype(std::declval<ControllerConfig&>().FIELD)>
 
+// offsetof with a nested member: ControllerConfig is standard-layout (checked below), and GCC and Clang take the
+// member designator. One generic get and set instead of two functions a parameter (3.3 KB of flash).
 #define SJ_DEF_P(NAME, ID, FIELD, UNIT, MIN, MAX, DEF, FLAGS)                                                   \
-  ParameterDef{NAME,                                                                                            \
-               ID,                                                                                              \
-               UNIT,                                                                                            \
-               bus_type_of<SJ_FIELD_T(FIELD)>(),                                                                \
-               kind_of<SJ_FIELD_T(FIELD)>(),                                                                    \
-               static_cast<double>(MIN),                                                                        \
+  ParameterDef{static_cast<double>(MIN),                                                                        \
                static_cast<double>(MAX),                                                                        \
                to_double(static_cast<SJ_FIELD_T(FIELD)>(DEF)),                                                  \
+               SJ_TEXT(NAME),                                                                                   \
+               SJ_TEXT(UNIT),                                                                                   \
+               EnumNames<SJ_FIELD_T(FIELD)>::names,                                                             \
+               ID,                                                                                              \
+               static_cast<uint16_t>(offsetof(ControllerConfig, FIELD)),                                        \
+               bus_type_of<SJ_FIELD_T(FIELD)>(),                                                                \
+               kind_of<SJ_FIELD_T(FIELD)>(),                                                                    \
+               static_cast<uint8_t>(sizeof(SJ_FIELD_T(FIELD))),                                                 \
+               EnumNames<SJ_FIELD_T(FIELD)>::count,                                                             \
                ((FLAGS) & kP) != 0,                                                                             \
                ((FLAGS) & kRO) != 0,                                                                            \
                ((FLAGS) & kR) != 0,                                                                             \
-               true,                                                                                            \
-               EnumNames<SJ_FIELD_T(FIELD)>::names,                                                             \
-               EnumNames<SJ_FIELD_T(FIELD)>::count,                                                             \
-               [](const ControllerConfig& c) { return to_double(c.FIELD); },                                    \
-               [](ControllerConfig* c, double v) { c->FIELD = from_double<SJ_FIELD_T(FIELD)>(v); }},
-#define SJ_DEF_N(NAME, ID, TYPE, UNIT, MIN, MAX, DEF, FLAGS)                                                        \
-  ParameterDef{NAME,  ID,   UNIT, ParamType::TYPE, FieldKind::kNode, static_cast<double>(MIN), static_cast<double>(MAX), \
-               static_cast<double>(DEF), ((FLAGS) & kP) != 0, ((FLAGS) & kRO) != 0, false, true, nullptr, 0,        \
-               nullptr, nullptr},
+               true},
+#define SJ_DEF_N(NAME, ID, TYPE, UNIT, MIN, MAX, DEF, FLAGS)                                                  \
+  ParameterDef{static_cast<double>(MIN), static_cast<double>(MAX), static_cast<double>(DEF), SJ_TEXT(NAME), \
+               SJ_TEXT(UNIT), nullptr, ID, 0, ParamType::TYPE, FieldKind::kNode, 0, 0,                      \
+               ((FLAGS) & kP) != 0, ((FLAGS) & kRO) != 0, false, true},
 
-const ParameterDef kTable[] = {SOFTJOINT_PARAMETERS(SJ_DEF_P, SJ_DEF_N)};
+static_assert(std::is_standard_layout_v<ControllerConfig>, "offsetof needs a standard-layout ControllerConfig");
+static_assert(sizeof(ControllerConfig) <= 65535, "offsets are 16-bit");
+static_assert(sizeof(model::ModelStructure) == sizeof(int) && sizeof(model::Discretization) == sizeof(int) &&
+                  sizeof(FilterModel) == 1,
+              "get/set read an enumeration as 1 or sizeof(int) bytes");
+
+// constexpr: the table is constant data (flash on the boards), never built by code at start-up.
+constexpr ParameterDef kTable[] = {SOFTJOINT_PARAMETERS(SJ_DEF_P, SJ_DEF_N)};
 constexpr std::size_t kCount = sizeof(kTable) / sizeof(kTable[0]);
 
 #undef SJ_DEF_P
@@ -255,13 +265,45 @@ constexpr std::size_t kCount = sizeof(kTable) / sizeof(kTable[0]);
 
 }  // namespace
 
-// The defaults: every field the table names, from the table (the rest keep their structs' own defaults).
+// The defaults: every field the table names, from the table (the rest keep their structs' own defaults). A loop
+// over the table rather than one assignment a field: 97 stores and their constants cost 1 KB of the firmware's
+// flash. set(default_value) is exact: the default is the field's own value, converted to double and back.
 ControllerConfig::ControllerConfig() {
-#define SJ_SET_P(NAME, ID, FIELD, UNIT, MIN, MAX, DEF, FLAGS) FIELD = static_cast<SJ_FIELD_T(FIELD)>(DEF);
-#define SJ_SET_N(NAME, ID, TYPE, UNIT, MIN, MAX, DEF, FLAGS)
-  SOFTJOINT_PARAMETERS(SJ_SET_P, SJ_SET_N)
-#undef SJ_SET_P
-#undef SJ_SET_N
+  for (const ParameterDef& p : kTable) {
+    if (p.fills_config()) p.set(this, p.default_value);
+  }
+}
+
+// The field's bytes through memcpy (no aliasing assumptions); an enumeration by its underlying type's size.
+double ParameterDef::get(const ControllerConfig& config) const {
+  const unsigned char* at = reinterpret_cast<const unsigned char*>(&config) + offset;
+  switch (kind) {
+    case FieldKind::kFloat: { float v; std::memcpy(&v, at, sizeof v); return static_cast<double>(v); }
+    case FieldKind::kDouble: { double v; std::memcpy(&v, at, sizeof v); return v; }
+    case FieldKind::kInt: { int v; std::memcpy(&v, at, sizeof v); return static_cast<double>(v); }
+    case FieldKind::kBool: { bool v; std::memcpy(&v, at, sizeof v); return v ? 1.0 : 0.0; }
+    case FieldKind::kEnum: {
+      if (field_bytes == 1) { uint8_t v; std::memcpy(&v, at, 1); return static_cast<double>(v); }
+      int v; std::memcpy(&v, at, sizeof v); return static_cast<double>(v);
+    }
+    case FieldKind::kNode: break;
+  }
+  return 0.0;
+}
+
+void ParameterDef::set(ControllerConfig* config, double value) const {
+  unsigned char* at = reinterpret_cast<unsigned char*>(config) + offset;
+  switch (kind) {
+    case FieldKind::kFloat: { const float v = static_cast<float>(value); std::memcpy(at, &v, sizeof v); return; }
+    case FieldKind::kDouble: std::memcpy(at, &value, sizeof value); return;
+    case FieldKind::kInt: { const int v = static_cast<int>(value); std::memcpy(at, &v, sizeof v); return; }
+    case FieldKind::kBool: { const bool v = value != 0.0; std::memcpy(at, &v, sizeof v); return; }
+    case FieldKind::kEnum: {
+      if (field_bytes == 1) { const uint8_t v = static_cast<uint8_t>(value); std::memcpy(at, &v, 1); return; }
+      const int v = static_cast<int>(value); std::memcpy(at, &v, sizeof v); return;
+    }
+    case FieldKind::kNode: return;
+  }
 }
 
 const char* to_string(ParamType type) {

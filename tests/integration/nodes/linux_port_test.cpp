@@ -160,7 +160,7 @@ TEST(LinuxPort, ABadCrcAnotherSchemaOrAMangledFileIsRefusedAndTheDefaultsRun) {
   struct Case {
     const char* what;
     std::vector<char> bytes;
-    const char* message;
+    std::string message;
   };
   std::vector<char> bad_crc = good;
   bad_crc[bad_crc.size() - 6] ^= 0x01;  // a bit of the last entry's value
@@ -177,7 +177,9 @@ TEST(LinuxPort, ABadCrcAnotherSchemaOrAMangledFileIsRefusedAndTheDefaultsRun) {
   std::vector<char> overlong(fw::app::kMaxParamRecordBytes + 1, 0);
   const Case cases[] = {
       {"bad CRC", bad_crc, "CRC mismatch"},
-      {"old schema", std::vector<char>(old, old + old_size), "another schema version (the file's 0, this build's 1)"},
+      {"old schema", std::vector<char>(old, old + old_size),
+       "another schema version (the file's " + std::to_string(proto::kParamSchemaVersion - 1) + ", this build's " +
+           std::to_string(proto::kParamSchemaVersion) + ")"},
       {"truncated", truncated, "length is invalid"},
       {"overlong", overlong, "longer than any parameter record"},
   };

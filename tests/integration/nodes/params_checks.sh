@@ -101,7 +101,9 @@ data[-4:] = struct.pack("<I", zlib.crc32(bytes(data[:-4])) & 0xFFFFFFFF)
 open(sys.argv[2], "wb").write(data)
 PY
 boot schema
-grep -q 'refused: parameter record of another schema version (the file.s 0, this build.s 1)' \
+# This build's schema version: the good record's word 1 (param_record.hpp), not a number written here again.
+build_schema=$(/usr/bin/python3 -c 'import struct,sys; print(struct.unpack("<I", open(sys.argv[1],"rb").read()[4:8])[0] & 0xFFFF)' "$good")
+grep -q "refused: parameter record of another schema version (the file.s 0, this build.s $build_schema)" \
   "$out/schema/controller.txt" || fail "schema: no refusal on stderr ($(head -3 "$out/schema/controller.txt"))"
 expect_stored schema 2
 shutdown schema

@@ -22,7 +22,7 @@ TEST(DefaultControllerConfig, IsTheShippedParameterFileKeyByKey) {
   int compared = 0;
   for (std::size_t i = 0; i < joint::parameter_count(); ++i) {
     const joint::ParameterDef& p = joint::parameters()[i];
-    if (p.get == nullptr) continue;
+    if (!p.fills_config()) continue;
     EXPECT_EQ(p.get(host), p.get(fw)) << p.name;
     ++compared;
   }

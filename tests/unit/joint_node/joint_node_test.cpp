@@ -393,7 +393,7 @@ TEST_F(JointNodeTest, EveryTableParameterGetsAndSetsItsField) {
   int sets_accepted = 0;
   for (std::size_t i = 0; i < parameter_count(); ++i) {
     const ParameterDef& p = parameters()[i];
-    if (p.get == nullptr) continue;
+    if (!p.fills_config()) continue;
     float value = 0.0f;
     ASSERT_TRUE(node_.get_param(p.bus_id, &value)) << p.name;
     EXPECT_EQ(value, static_cast<float>(p.get(controller_.config()))) << p.name;
@@ -407,7 +407,7 @@ TEST_F(JointNodeTest, EveryTableParameterGetsAndSetsItsField) {
       // Refused by configure(): nothing changed.
       for (std::size_t j = 0; j < parameter_count(); ++j) {
         const ParameterDef& q = parameters()[j];
-        if (q.get != nullptr) {
+        if (q.fills_config()) {
           EXPECT_EQ(q.get(controller_.config()), q.get(before)) << p.name << " moved " << q.name;
         }
       }

@@ -34,8 +34,14 @@ TEST(ParameterTable, IsConsistent) {
     EXPECT_EQ(sj::check_parameter_value(p, p.default_value), sp::ParamStatus::kOk) << p.name;
     EXPECT_EQ(sj::find_parameter(p.bus_id), &p);
     EXPECT_EQ(sj::find_parameter(p.name), &p);
-    EXPECT_EQ(p.get == nullptr, p.kind == sj::FieldKind::kNode) << p.name;
-    EXPECT_EQ(p.set == nullptr, p.kind == sj::FieldKind::kNode) << p.name;
+    // A field lies inside ControllerConfig; the node's own parameters name none.
+    if (p.fills_config()) {
+      EXPECT_LE(p.offset + p.field_bytes, sizeof(sj::ControllerConfig)) << p.name;
+      EXPECT_GT(p.field_bytes, 0) << p.name;
+    } else {
+      EXPECT_EQ(p.offset, 0) << p.name;
+      EXPECT_EQ(p.field_bytes, 0) << p.name;
+    }
     if (p.kind == sj::FieldKind::kEnum) {
       EXPECT_EQ(p.min, 0.0) << p.name;
       EXPECT_EQ(p.max, p.enum_count - 1.0) << p.name;
@@ -51,7 +57,7 @@ TEST(ParameterTable, DefaultsAreControllerConfig) {
   const sj::ControllerConfig c;
   for (std::size_t i = 0; i < sj::parameter_count(); ++i) {
     const sj::ParameterDef& p = sj::parameters()[i];
-    if (p.get != nullptr) {
+    if (p.fills_config()) {
       EXPECT_EQ(p.get(c), p.default_value) << p.name;
     }
   }
@@ -72,7 +78,7 @@ TEST(ParameterTable, DefaultsAreControllerConfig) {
 TEST(ParameterTable, SetAndGetReachTheirField) {
   for (std::size_t i = 0; i < sj::parameter_count(); ++i) {
     const sj::ParameterDef& p = sj::parameters()[i];
-    if (p.set == nullptr) continue;
+    if (!p.fills_config()) continue;
     sj::ControllerConfig c;
     // A value in range other than the default (the other end of the range): only this field changes.
     const double v = p.default_value == p.max ? p.min : p.max;
@@ -85,7 +91,7 @@ TEST(ParameterTable, SetAndGetReachTheirField) {
     }
     for (std::size_t j = 0; j < sj::parameter_count(); ++j) {
       const sj::ParameterDef& q = sj::parameters()[j];
-      if (j != i && q.get != nullptr) {
+      if (j != i && q.fills_config()) {
         EXPECT_EQ(q.get(c), q.default_value) << p.name << " changed " << q.name;
       }
     }

@@ -8,6 +8,7 @@
 //
 // Ranges whose bound is a firmware limit (firmware_limits.hpp) use it: the table is compiled in, so no bus message
 // can widen them. JointController::configure() still judges the whole configuration (relations between values).
+// On the boards the names and units are empty strings (SOFTJOINT_PARAMETER_TEXT=0): their bus speaks ids.
 
 #include <cstddef>
 #include <cstdint>
@@ -24,24 +25,30 @@ const char* to_string(ParamType type);
 // The C type of the field a parameter fills (what a parameter file holds exactly).
 enum class FieldKind : uint8_t { kFloat, kDouble, kInt, kBool, kEnum, kNode };
 
+// Fields ordered widest first (48 bytes a parameter; 97 of them in the firmware's flash).
 struct ParameterDef {
-  const char* name;     // as in the parameter files (prefix.member, the unit in the name)
-  uint16_t bus_id;      // stable: new parameters are appended
-  const char* unit;     // "" for counts, booleans and enumerations
-  ParamType type;
-  FieldKind kind;
   double min;           // inclusive
   double max;
   double default_value; // the value ControllerConfig{} (or JointNodeSettings{}) holds, exactly
+  const char* name;     // as in the parameter files (prefix.member, the unit in the name)
+  const char* unit;     // "" for counts, booleans and enumerations
+  const char* const* enum_names;  // kEnum: the names of values 0..enum_count-1
+  uint16_t bus_id;      // stable: new parameters are appended
+  uint16_t offset;      // of the ControllerConfig field (a standard-layout struct), in bytes; kNode: none
+  ParamType type;
+  FieldKind kind;
+  uint8_t field_bytes;  // sizeof the field (an enumeration's underlying type)
+  uint8_t enum_count;
   bool persisted;       // stored in the firmware's parameter record
   bool read_only;       // never set over the bus or by a file (firmware_build)
   bool required;        // a parameter file must give it (the identified joint model)
   bool disarmed_only;   // set only while disarmed (every parameter today)
-  const char* const* enum_names;  // kEnum: the names of values 0..enum_count-1
-  uint8_t enum_count;
-  // The ControllerConfig field; nullptr for the node's own parameters (kNode: node id, telemetry rate, build).
-  double (*get)(const ControllerConfig&);
-  void (*set)(ControllerConfig*, double);
+
+  // Whether it fills a ControllerConfig field (false for the node's own parameters: node id, telemetry rate,
+  // build). get and set only for those; set takes a value check_parameter_value() accepted.
+  bool fills_config() const { return kind != FieldKind::kNode; }
+  double get(const ControllerConfig& config) const;
+  void set(ControllerConfig* config, double value) const;
 };
 
 // The table, in bus-id order of declaration.
