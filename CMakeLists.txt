@@ -30,14 +30,15 @@ else()
   endif()
   # The fuzz preset: clang's libFuzzer coverage instrumentation on everything; only the fuzz targets' directories
   # (tests/fuzz links them with -fsanitize=fuzzer).
-  set(softjoint_host_dirs hal sim_host tools tests benchmarks)
+  # firmware/app: the boards' application is host code too (the Linux controller node runs it, tests/unit/fw_app).
+  set(softjoint_host_dirs hal firmware/app sim_host tools tests benchmarks)
   if(SOFTJOINT_FUZZ)
     # No coverage feedback inside the solvers' numerics (tests/fuzz/coverage_ignorelist.txt says why).
     set(softjoint_fuzz_flags -fsanitize=fuzzer-no-link
         -fsanitize-coverage-ignorelist=${CMAKE_CURRENT_SOURCE_DIR}/tests/fuzz/coverage_ignorelist.txt)
     add_compile_options(${softjoint_fuzz_flags})
     target_compile_options(softjoint_core PRIVATE ${softjoint_fuzz_flags})
-    set(softjoint_host_dirs hal sim_host tests/fuzz)
+    set(softjoint_host_dirs hal firmware/app sim_host tests/fuzz)
   endif()
   enable_testing()
   find_package(GTest REQUIRED)

@@ -1,5 +1,5 @@
-# The board-independent firmware application (JointApp on a BoardPort). Every board's image links it; the host
-# unit tests (tests/unit/fw_app) compile the same sources against a fake port.
+# The board-independent firmware application (JointApp on a BoardPort). Every board's image links it; on the host
+# the same library runs in the Linux controller node (sim_host/nodes) and the unit tests (tests/unit/fw_app).
 add_library(softjoint_fw_app STATIC src/joint_app.cpp src/work_stats.cpp src/param_record.cpp)
 target_include_directories(softjoint_fw_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(softjoint_fw_app PUBLIC softjoint_core)

@@ -1,20 +1,12 @@
 # The CAN nodes of issue 5: the plant on the bus and the controller (firmware/app's JointApp on linux_port) as two
 # processes on SocketCAN (vcan0 system bus, vcan1 plant I/O bus). Host only.
-# The boards' application (firmware/app: JointApp, its mailbox and rings, the parameter record) compiled for the
-# host: the controller node runs it on linux_port.hpp's BoardPort. The firmware's compiled-in defaults are not
-# part of it (the node loads its parameter file).
-set(fw_app ${PROJECT_SOURCE_DIR}/firmware/app)
-add_library(softjoint_fw_app_host STATIC ${fw_app}/src/joint_app.cpp ${fw_app}/src/work_stats.cpp
-                                         ${fw_app}/src/param_record.cpp)
-target_include_directories(softjoint_fw_app_host PUBLIC ${fw_app}/include)
-target_link_libraries(softjoint_fw_app_host PUBLIC softjoint_core)
-softjoint_project_warnings(softjoint_fw_app_host)
-
+# The controller node runs the boards' application (softjoint_fw_app: JointApp, its mailbox and rings, the
+# parameter record) on linux_port.hpp's BoardPort.
 add_library(softjoint_nodes STATIC operator_frames.cpp controller_trace.cpp bus_endpoint.cpp latency_histogram.cpp
                                    table1_summary.cpp exact_log.cpp run_log_file.cpp slcan_link.cpp linux_port.cpp)
 target_include_directories(softjoint_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(softjoint_nodes PUBLIC softjoint_experiments softjoint_closed_loop softjoint_hal_linux
-                                             softjoint_metrics softjoint_fw_app_host)
+                                             softjoint_metrics softjoint_fw_app)
 softjoint_project_warnings(softjoint_nodes)
 
 add_executable(softjoint_plant_node plant_node_main.cpp)

@@ -171,11 +171,13 @@ MpcRequest JointController::make_mpc_request() {
   r.stiffness_pressure_kPa = refs_.stiffness_pressure_kPa;
   r.disturbance_rad = uses_disturbance_ ? e.disturbance_rad : 0.0f;
   r.baseline_input_rad = runner_.baseline_input_rad;
-  r.latency_ticks = config_.sensor_latency_ticks;
+  r.latency_ticks = config_.sensor_latency_ticks;  // 0..kMaxLatencyTicks (configure() checked it)
+  int slot = applied_head_ - r.latency_ticks;
+  if (slot < 0) slot += kMaxLatencyTicks;
   for (int k = 0; k < r.latency_ticks; ++k) {
-    const int slot = (applied_head_ - r.latency_ticks + k + 2 * kMaxLatencyTicks) % kMaxLatencyTicks;
     r.applied_kPa[k][0] = applied_kPa_[slot][0];
     r.applied_kPa[k][1] = applied_kPa_[slot][1];
+    if (++slot == kMaxLatencyTicks) slot = 0;
   }
   return r;
 }
@@ -392,7 +394,7 @@ TickOutputs JointController::run_tick(const TickInputs& in, const MpcResult* arr
   out.desired_pressure_kPa[1] = runner_.desired_kPa[1];
   applied_kPa_[applied_head_][0] = runner_.desired_kPa[0];
   applied_kPa_[applied_head_][1] = runner_.desired_kPa[1];
-  applied_head_ = (applied_head_ + 1) % kMaxLatencyTicks;
+  if (++applied_head_ == kMaxLatencyTicks) applied_head_ = 0;
   last_outputs_ = out;
   return out;
 }

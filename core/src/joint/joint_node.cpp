@@ -87,14 +87,6 @@ proto::MpcStatus telemetry_mpc_status(const ControllerStatus& s) {
 
 constexpr uint32_t kMaxTelemetryRateHz = 1000;  // one telemetry pair per 1 kHz tick at most
 
-// The node's own parameters (parameter_table.cpp, kind kNode), and the bladder limits that carry over to the
-// stiffness targets.
-constexpr uint16_t kNodeIdId = 1;
-constexpr uint16_t kTelemetryRateId = 2;
-constexpr uint16_t kFirmwareBuildId = 50;
-constexpr uint16_t kPressureMinId = 22;
-constexpr uint16_t kPressureMaxId = 23;
-
 }  // namespace
 
 const char* to_string(JointNodeSettingsStatus status) {
@@ -110,7 +102,7 @@ const char* to_string(JointNodeSettingsStatus status) {
 
 JointNodeSettingsStatus validate(const JointNodeSettings& s) {
   if (!proto::is_valid_node(s.node_id)) return JointNodeSettingsStatus::kBadNodeId;
-  const ParameterDef* rate = find_parameter(kTelemetryRateId);
+  const ParameterDef* rate = find_parameter(param_id::kTelemetryRateHz);
   if (s.telemetry_rate_hz > kMaxTelemetryRateHz ||
       (rate != nullptr && static_cast<double>(s.telemetry_rate_hz) > rate->max)) {
     return JointNodeSettingsStatus::kBadTelemetryRate;
@@ -463,11 +455,11 @@ bool JointNode::get_param(uint16_t id, float* value) const {
   double v = 0.0;
   if (def->fills_config()) {
     v = def->get(controller_->config());
-  } else if (id == kNodeIdId) {
+  } else if (id == param_id::kNodeId) {
     v = settings_.node_id;
-  } else if (id == kTelemetryRateId) {
+  } else if (id == param_id::kTelemetryRateHz) {
     v = settings_.telemetry_rate_hz;
-  } else if (id == kFirmwareBuildId) {
+  } else if (id == param_id::kFirmwareBuild) {
     v = settings_.firmware_build;
   } else {
     return false;  // not reachable: every node parameter is handled above (joint_node_test reads them all)
@@ -485,11 +477,11 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
 
   // Node-only parameters: the controller is not involved, but the armed rule above still applies.
   if (!def->fills_config()) {
-    if (id == kNodeIdId) {
+    if (id == param_id::kNodeId) {
       settings_.node_id = static_cast<uint8_t>(value);
       return proto::ParamStatus::kOk;
     }
-    if (id == kTelemetryRateId) {
+    if (id == param_id::kTelemetryRateHz) {
       settings_.telemetry_rate_hz = static_cast<uint32_t>(value);
       restart_telemetry_ = true;  // telemetry from the next tick at the new rate; the heartbeat keeps its period
       return proto::ParamStatus::kOk;
@@ -500,7 +492,7 @@ proto::ParamStatus JointNode::set_param(uint16_t id, float value) {
   // The controller's configuration is the controller's: a modified copy goes through configure().
   ControllerConfig c = controller_->config();
   def->set(&c, d);
-  if (id == kPressureMinId || id == kPressureMaxId) carry_bladder_limits(&c);
+  if (id == param_id::kPressureMinKPa || id == param_id::kPressureMaxKPa) carry_bladder_limits(&c);
   const ConfigError error = controller_->configure(c);
   if (error == ConfigError::kArmed) {
     counters_.last_config_error = error;

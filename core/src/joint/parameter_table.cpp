@@ -23,8 +23,8 @@ constexpr unsigned kRO = 4u;  // read-only
 // sim_host/params/controller_identified.ini (tools/sysid) and the tuning that sim_host/params/controller_tuned.ini
 // records the reasons for.
 #define SOFTJOINT_PARAMETERS(P, N)                                                                                   \
-  N("node_id", 1, kUint32, "", protocol::kNodeMin, protocol::kNodeMax, 1, kP)                                        \
-  N("telemetry_rate_hz", 2, kUint32, "Hz", 0, 500, 100, kP)                                                          \
+  N("node_id", param_id::kNodeId, kUint32, "", protocol::kNodeMin, protocol::kNodeMax, 1, kP)                        \
+  N("telemetry_rate_hz", param_id::kTelemetryRateHz, kUint32, "Hz", 0, 500, 100, kP)                                 \
   P("supervisor.command_timeout_s", 3, supervisor.command_timeout_s, "s", 0.05, L::kMaxCommandTimeout_s, 0.5, kP)    \
   P("mpc_weight.angle_per_rad2", 10, mpc_weights.angle_per_rad2, "1/rad^2", 0, 1e6, 5.0e3, kP)                      \
   P("mpc_weight.velocity_per_rad2_s2", 11, mpc_weights.velocity_per_rad2_s2, "s^2/rad^2", 0, 1e6, 1.0, kP)          \
@@ -32,13 +32,14 @@ constexpr unsigned kRO = 4u;  // read-only
   P("mpc_limit.pressure_step_max_kPa", 13, mpc_limits.pressure_step_max_kPa, "kPa", 0, 50, 4.0, kP)                 \
   P("mpc_limit.theta_min_rad", 20, mpc_limits.theta_min_rad, "rad", -L::kMaxAbsAngle_rad, 0, -1.309, kP)            \
   P("mpc_limit.theta_max_rad", 21, mpc_limits.theta_max_rad, "rad", 0, L::kMaxAbsAngle_rad, 1.309, kP)              \
-  P("mpc_limit.pressure_min_kPa", 22, mpc_limits.pressure_min_kPa, "kPa", 0, 50, 0.0, kP)                           \
-  P("mpc_limit.pressure_max_kPa", 23, mpc_limits.pressure_max_kPa, "kPa", 10, L::kMaxPressure_kPa, 137.9, kP)       \
+  P("mpc_limit.pressure_min_kPa", param_id::kPressureMinKPa, mpc_limits.pressure_min_kPa, "kPa", 0, 50, 0.0, kP)     \
+  P("mpc_limit.pressure_max_kPa", param_id::kPressureMaxKPa, mpc_limits.pressure_max_kPa,                            \
+    "kPa", 10, L::kMaxPressure_kPa, 137.9, kP)                                                                       \
   P("pid.kp_per_kPa", 30, pid.kp_per_kPa, "1/kPa", 0, 10, 0.05, kP)                                                 \
   P("pid.ki_per_kPa_s", 31, pid.ki_per_kPa_s, "1/(kPa s)", 0, 100, 0.5, kP)                                         \
   P("pid.kd_s_per_kPa", 32, pid.kd_s_per_kPa, "s/kPa", 0, 1, 0.0, kP)                                               \
   P("stiffness.slope_kPa_per_rad", 40, stiffness_slope_kPa_per_rad, "kPa/rad", -500, 0, 0.0, kP)                    \
-  N("firmware_build", 50, kUint32, "", 0, 16777215, 0, kRO)                                                          \
+  N("firmware_build", param_id::kFirmwareBuild, kUint32, "", 0, 16777215, 0, kRO)                                    \
   P("stiffness.explicit_slope", 60, explicit_stiffness_slope, "", 0, 1, false, kP)                                  \
   /* The identified joint model (tools/sysid writes exactly these keys). */                                         \
   P("inertia_kg_m2", 100, joint.inertia_kg_m2, "kg m^2", 1e-4, 10, 0.0743891156, kR)                                \

@@ -1,12 +1,8 @@
 # The firmware application (firmware/app) on the host against a fake BoardPort, and its building blocks. The
 # configuration the images boot with (ControllerConfig{}, the parameter table's defaults) is checked against the
 # host loader reading the shipped parameter file.
-set(fw_app ${PROJECT_SOURCE_DIR}/firmware/app)
 softjoint_add_unit_test(NAME test_fw_app
   SOURCES joint_app_test.cpp building_blocks_test.cpp default_config_test.cpp
-          ${fw_app}/src/joint_app.cpp ${fw_app}/src/work_stats.cpp
-  LIBS softjoint_closed_loop)
-target_include_directories(test_fw_app PRIVATE ${fw_app}/include)
+  LIBS softjoint_fw_app softjoint_closed_loop)
 # The parameter record every board stores (flash sector, the Linux node's file): encoding, CRC, refusals.
-softjoint_add_unit_test(NAME test_fw_param_record SOURCES param_record_test.cpp ${fw_app}/src/param_record.cpp)
-target_include_directories(test_fw_param_record PRIVATE ${fw_app}/include)
+softjoint_add_unit_test(NAME test_fw_param_record SOURCES param_record_test.cpp LIBS softjoint_fw_app)

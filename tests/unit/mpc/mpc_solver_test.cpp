@@ -12,6 +12,7 @@
 #include "random_problems.hpp"
 #include "reference_qp.hpp"
 #include "softjoint/control/mpc/mpc_solver_impl.hpp"
+#include "softjoint/joint/controller_config.hpp"
 
 namespace softjoint::control::mpc {
 namespace {
@@ -302,15 +303,9 @@ TEST(MpcBudget, EverySolveStaysWithinItsBudgetAndAnEarlyEndKeepsTheBestFeasibleP
 // default budget, float32 throughout.
 TEST(MpcBudget, AWarmSetTooLargeForOneBudgetShrinksInsteadOfStalling) {
   const double dt = 1.0 / 300.0;
-  model::JointParams jp;
-  jp.inertia_kg_m2 = 0.0743891156;
-  jp.damping_Nm_s_per_rad = 2.80295389;
-  jp.stiffness_Nm_per_rad = 33.6142178;
+  model::JointParams jp = joint::ControllerConfig{}.joint;  // the identified model (the parameter table's)
   jp.alpha1_rad = 0.0;
-  jp.alpha2_rad_per_kPa = 0.00895468214;
-  jp.alpha3_rad_per_kPa = -0.00856224726;
-  jp.pressure_pole_per_s = 13.4954422;
-  jp.pressure_gain_per_s = 13.4954422;
+  jp.pressure_gain_per_s = jp.pressure_pole_per_s;  // unity pressure gain, as the controller runs it
   model::DiscreteModel<double> m;
   ASSERT_EQ(model::discretize(model::continuous_model(jp, model::ModelStructure::kEquilibriumPlane), dt,
                               model::Discretization::kTustin, &m),

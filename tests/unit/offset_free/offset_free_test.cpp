@@ -22,40 +22,15 @@ constexpr double kAverageS = 0.2;    // the step's end: mean of its last 0.2 s
 constexpr float kStiffnessPressureKPa = 60.0f;
 const double kGoalsDeg[] = {-40.0, 0.0, 25.0};
 
-// The controller's model: sim_host/params/controller_tuned.ini's identified joint.
-model::JointParams controller_model() {
-  model::JointParams j;
-  j.inertia_kg_m2 = 0.0743891156;
-  j.damping_Nm_s_per_rad = 2.80295389;
-  j.stiffness_Nm_per_rad = 33.6142178;
-  j.alpha1_rad = 0.0587956718;
-  j.alpha2_rad_per_kPa = 0.00895468214;
-  j.alpha3_rad_per_kPa = -0.00856224726;
-  j.pressure_pole_per_s = 13.4954422;
-  j.pressure_gain_per_s = 13.5428428;
-  return j;
-}
+// The controller's model: the identified joint of the parameter table.
+model::JointParams controller_model() { return ControllerConfig{}.joint; }
 
-// The tuned settings that matter here, set explicitly (controller_tuned.ini).
+// The shipped configuration (ControllerConfig{}, the parameter table's defaults) with the input-rate weight these
+// bounds were measured at (2; 3 ships with the latency prediction).
 ControllerConfig tuned_config(bool offset_free) {
   ControllerConfig c;
-  c.joint = controller_model();
-  c.filter_model = FilterModel::kEquilibriumPlane;
-  c.mpc_model = model::ModelStructure::kEquilibriumPlane;
   c.offset_free = offset_free;
-  c.pid.kp_per_kPa = 0.05f;
-  c.pid.ki_per_kPa_s = 0.5f;
-  c.mpc_weights.angle_per_rad2 = 5.0e3;
-  c.mpc_weights.velocity_per_rad2_s2 = 1.0;
-  c.mpc_weights.pressure_per_kPa2 = 0.05;
   c.mpc_weights.input_rate_per_kPa2 = 2.0;
-  c.mpc_limits.pressure_step_max_kPa = 4.0;
-  c.filter.disturbance_walk_rad_per_sqrt_s = 2.0f;
-  c.filter.initial_bias_sigma_rad_per_s = 0.02f;
-  c.filter.initial_accel_bias_sigma_m_per_s2 = 0.3f;
-  c.filter.angle_walk_rad_per_sqrt_s = 0.03f;
-  c.filter.gyro_innovation_gate_chi2 = 1.0e4f;
-  c.filter.gates.accel_norm_tolerance_m_per_s2 = 1.0f;
   return c;
 }
 

@@ -18,6 +18,16 @@
 
 namespace softjoint::joint {
 
+// The bus ids that code other than the table needs by name (JointNode's own parameters and the bladder limits
+// that carry over to the stiffness targets); the table declares them with these constants.
+namespace param_id {
+inline constexpr uint16_t kNodeId = 1;
+inline constexpr uint16_t kTelemetryRateHz = 2;
+inline constexpr uint16_t kPressureMinKPa = 22;
+inline constexpr uint16_t kPressureMaxKPa = 23;
+inline constexpr uint16_t kFirmwareBuild = 50;
+}  // namespace param_id
+
 // How a value travels on the bus (always as a float32; integers are exact below 2^24).
 enum class ParamType : uint8_t { kFloat32, kUint32, kInt32, kBool };
 const char* to_string(ParamType type);
