@@ -13,7 +13,6 @@ namespace softjoint::joint {
 namespace {
 
 using L = FirmwareLimits;
-constexpr unsigned kP = 1u;   // persisted in the firmware's parameter record
 constexpr unsigned kR = 2u;   // required in a parameter file (the identified model is never defaulted silently)
 constexpr unsigned kRO = 4u;  // read-only
 
@@ -23,24 +22,24 @@ constexpr unsigned kRO = 4u;  // read-only
 // sim_host/params/controller_identified.ini (tools/sysid) and the tuning that sim_host/params/controller_tuned.ini
 // records the reasons for.
 #define SOFTJOINT_PARAMETERS(P, N)                                                                                   \
-  N("node_id", param_id::kNodeId, kUint32, "", protocol::kNodeMin, protocol::kNodeMax, 1, kP)                        \
-  N("telemetry_rate_hz", param_id::kTelemetryRateHz, kUint32, "Hz", 0, 500, 100, kP)                                 \
-  P("supervisor.command_timeout_s", 3, supervisor.command_timeout_s, "s", 0.05, L::kMaxCommandTimeout_s, 0.5, kP)    \
-  P("mpc_weight.angle_per_rad2", 10, mpc_weights.angle_per_rad2, "1/rad^2", 0, 1e6, 5.0e3, kP)                      \
-  P("mpc_weight.velocity_per_rad2_s2", 11, mpc_weights.velocity_per_rad2_s2, "s^2/rad^2", 0, 1e6, 1.0, kP)          \
-  P("mpc_weight.pressure_per_kPa2", 12, mpc_weights.pressure_per_kPa2, "1/kPa^2", 0, 1e6, 0.05, kP)                 \
-  P("mpc_limit.pressure_step_max_kPa", 13, mpc_limits.pressure_step_max_kPa, "kPa", 0, 50, 4.0, kP)                 \
-  P("mpc_limit.theta_min_rad", 20, mpc_limits.theta_min_rad, "rad", -L::kMaxAbsAngle_rad, 0, -1.309, kP)            \
-  P("mpc_limit.theta_max_rad", 21, mpc_limits.theta_max_rad, "rad", 0, L::kMaxAbsAngle_rad, 1.309, kP)              \
-  P("mpc_limit.pressure_min_kPa", param_id::kPressureMinKPa, mpc_limits.pressure_min_kPa, "kPa", 0, 50, 0.0, kP)     \
+  N("node_id", param_id::kNodeId, kUint32, "", protocol::kNodeMin, protocol::kNodeMax, 1, 0)                        \
+  N("telemetry_rate_hz", param_id::kTelemetryRateHz, kUint32, "Hz", 0, 500, 100, 0)                                 \
+  P("supervisor.command_timeout_s", 3, supervisor.command_timeout_s, "s", 0.05, L::kMaxCommandTimeout_s, 0.5, 0)    \
+  P("mpc_weight.angle_per_rad2", 10, mpc_weights.angle_per_rad2, "1/rad^2", 0, 1e6, 5.0e3, 0)                      \
+  P("mpc_weight.velocity_per_rad2_s2", 11, mpc_weights.velocity_per_rad2_s2, "s^2/rad^2", 0, 1e6, 1.0, 0)          \
+  P("mpc_weight.pressure_per_kPa2", 12, mpc_weights.pressure_per_kPa2, "1/kPa^2", 0, 1e6, 0.05, 0)                 \
+  P("mpc_limit.pressure_step_max_kPa", 13, mpc_limits.pressure_step_max_kPa, "kPa", 0, 50, 4.0, 0)                 \
+  P("mpc_limit.theta_min_rad", 20, mpc_limits.theta_min_rad, "rad", -L::kMaxAbsAngle_rad, 0, -1.309, 0)            \
+  P("mpc_limit.theta_max_rad", 21, mpc_limits.theta_max_rad, "rad", 0, L::kMaxAbsAngle_rad, 1.309, 0)              \
+  P("mpc_limit.pressure_min_kPa", param_id::kPressureMinKPa, mpc_limits.pressure_min_kPa, "kPa", 0, 50, 0.0, 0)     \
   P("mpc_limit.pressure_max_kPa", param_id::kPressureMaxKPa, mpc_limits.pressure_max_kPa,                            \
-    "kPa", 10, L::kMaxPressure_kPa, 137.9, kP)                                                                       \
-  P("pid.kp_per_kPa", 30, pid.kp_per_kPa, "1/kPa", 0, 10, 0.05, kP)                                                 \
-  P("pid.ki_per_kPa_s", 31, pid.ki_per_kPa_s, "1/(kPa s)", 0, 100, 0.5, kP)                                         \
-  P("pid.kd_s_per_kPa", 32, pid.kd_s_per_kPa, "s/kPa", 0, 1, 0.0, kP)                                               \
-  P("stiffness.slope_kPa_per_rad", 40, stiffness_slope_kPa_per_rad, "kPa/rad", -500, 0, 0.0, kP)                    \
+    "kPa", 10, L::kMaxPressure_kPa, 137.9, 0)                                                                       \
+  P("pid.kp_per_kPa", 30, pid.kp_per_kPa, "1/kPa", 0, 10, 0.05, 0)                                                 \
+  P("pid.ki_per_kPa_s", 31, pid.ki_per_kPa_s, "1/(kPa s)", 0, 100, 0.5, 0)                                         \
+  P("pid.kd_s_per_kPa", 32, pid.kd_s_per_kPa, "s/kPa", 0, 1, 0.0, 0)                                               \
+  P("stiffness.slope_kPa_per_rad", 40, stiffness_slope_kPa_per_rad, "kPa/rad", -500, 0, 0.0, 0)                    \
   N("firmware_build", param_id::kFirmwareBuild, kUint32, "", 0, 16777215, 0, kRO)                                    \
-  P("stiffness.explicit_slope", 60, explicit_stiffness_slope, "", 0, 1, false, kP)                                  \
+  P("stiffness.explicit_slope", 60, explicit_stiffness_slope, "", 0, 1, false, 0)                                  \
   /* The identified joint model (tools/sysid writes exactly these keys). */                                         \
   P("inertia_kg_m2", 100, joint.inertia_kg_m2, "kg m^2", 1e-4, 10, 0.0743891156, kR)                                \
   P("damping_Nm_s_per_rad", 101, joint.damping_Nm_s_per_rad, "N m s/rad", 0, 1e3, 2.80295389, kR)                   \
@@ -242,14 +241,14 @@ constexpr double to_double(T v) {
                kind_of<SJ_FIELD_T(FIELD)>(),                                                                    \
                static_cast<uint8_t>(sizeof(SJ_FIELD_T(FIELD))),                                                 \
                EnumNames<SJ_FIELD_T(FIELD)>::count,                                                             \
-               ((FLAGS) & kP) != 0,                                                                             \
+               ((FLAGS) & kRO) == 0, /* persisted: every parameter the bus can set */                           \
                ((FLAGS) & kRO) != 0,                                                                            \
                ((FLAGS) & kR) != 0,                                                                             \
                true},
 #define SJ_DEF_N(NAME, ID, TYPE, UNIT, MIN, MAX, DEF, FLAGS)                                                  \
   ParameterDef{static_cast<double>(MIN), static_cast<double>(MAX), static_cast<double>(DEF), SJ_TEXT(NAME), \
                SJ_TEXT(UNIT), nullptr, ID, 0, ParamType::TYPE, FieldKind::kNode, 0, 0,                      \
-               ((FLAGS) & kP) != 0, ((FLAGS) & kRO) != 0, false, true},
+               ((FLAGS) & kRO) == 0, ((FLAGS) & kRO) != 0, false, true},
 
 static_assert(std::is_standard_layout_v<ControllerConfig>, "offsetof needs a standard-layout ControllerConfig");
 static_assert(sizeof(ControllerConfig) <= 65535, "offsets are 16-bit");

@@ -19,7 +19,8 @@ joint::ConfigError JointApp::boot(const joint::ControllerConfig& config, const j
   mpc_period_work_ = static_cast<uint32_t>(static_cast<double>(period_s) *
                                            node_.controller().config().mpc_period_ticks * kTargetCoreHz);
   if (e != joint::ConfigError::kOk) return e;
-  ParameterRecord record;
+  ParameterRecord& record = record_;
+  record.count = 0;
   switch (port_->load_parameters(&record)) {
     case StoredRecord::kNone: stored_params_ = protocol::StoredParams::kNone; break;
     case StoredRecord::kRefused: stored_params_ = protocol::StoredParams::kRefused; break;
@@ -186,12 +187,20 @@ void JointApp::mpc_work() {
 void JointApp::background() {
   if (!store_pending_) return;
   store_pending_ = false;
-  ParameterRecord record;
+  // Only what differs from this image's defaults: an image with better defaults keeps the operator's choices
+  // and takes its own for the rest. A configuration field is compared in its own type (a double default is not
+  // a float32); a node parameter by the bus's value.
+  ParameterRecord& record = record_;
+  record.count = 0;
+  const joint::ControllerConfig& config = node_.controller().config();
   for (std::size_t i = 0; i < joint::parameter_count(); ++i) {
     const joint::ParameterDef& info = joint::parameters()[i];
-    if (!info.persisted || info.read_only || record.count >= ParameterRecord::kCapacity) continue;
+    if (!info.persisted || record.count >= ParameterRecord::kCapacity) continue;
     float value = 0.0f;
     if (!node_.get_param(info.bus_id, &value)) continue;
+    const bool changed = info.fills_config() ? info.get(config) != info.default_value
+                                             : static_cast<double>(value) != info.default_value;
+    if (!changed) continue;
     record.entries[record.count].id = info.bus_id;
     record.entries[record.count].value = value;
     ++record.count;

@@ -60,9 +60,16 @@ TEST(DefaultControllerConfig, ModelIsTheIdentifiedOne) {
   EXPECT_EQ(model_keys, 8);
 }
 
-TEST(DefaultControllerConfig, RecordHoldsEveryPersistedParameter) {
+TEST(DefaultControllerConfig, EveryWritableParameterIsPersistedAndTheRecordHoldsThemAllChanged) {
+  std::size_t writable = 0;
+  for (std::size_t i = 0; i < joint::parameter_count(); ++i) {
+    const joint::ParameterDef& p = joint::parameters()[i];
+    EXPECT_EQ(p.persisted, !p.read_only) << p.bus_id;
+    writable += p.read_only ? 0u : 1u;
+  }
+  EXPECT_EQ(joint::persisted_parameter_count(), writable);
+  EXPECT_GT(writable, 90u);
   EXPECT_LE(joint::persisted_parameter_count(), static_cast<std::size_t>(ParameterRecord::kCapacity));
-  EXPECT_GT(joint::persisted_parameter_count(), 10u);
 }
 
 }  // namespace

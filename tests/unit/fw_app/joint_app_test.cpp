@@ -334,6 +334,62 @@ TEST_F(JointAppTest, ParameterFramesWaitForTheMpcAndAcceptedSetsAreStored) {
   EXPECT_EQ(port_.stores, 1);  // only after a set
 }
 
+// Only what differs from the defaults is stored, any writable parameter (not only the old 17), and a new app
+// booted from that record runs with it.
+TEST_F(JointAppTest, ChangedParametersAreStoredAndSurviveARestart) {
+  boot();
+  at_rest();
+  tick();
+  const uint16_t gate_id = 145;  // filter.innovation_gate_chi2, persisted since every writable one is
+  const uint16_t budget_id = 126;  // mpc.work_budget
+  ASSERT_NE(joint::find_parameter(gate_id), nullptr);
+  ASSERT_NE(joint::find_parameter(budget_id), nullptr);
+  const std::pair<uint16_t, float> sets[] = {{gate_id, 20.0f}, {budget_id, 250000.0f}, {kTelemetryRateId, 50.0f}};
+  for (const auto& [id, value] : sets) {
+    proto::ParamRequest set;
+    set.op = proto::ParamOp::kSet;
+    set.param_id = id;
+    set.value = value;
+    port_.system_in.push_back(frame(set));
+    tick();
+  }
+  app_.background();
+  ASSERT_GE(port_.stores, 1);
+  ASSERT_EQ(port_.stored.count, 3);  // the three changed ones, nothing at its default
+  for (int i = 0; i < port_.stored.count; ++i) {
+    bool expected = false;
+    for (const auto& [id, value] : sets) {
+      if (port_.stored.entries[i].id == id) {
+        expected = true;
+        EXPECT_EQ(port_.stored.entries[i].value, value) << id;
+      }
+    }
+    EXPECT_TRUE(expected) << port_.stored.entries[i].id;
+  }
+  // Setting one back to its default removes it from the record.
+  proto::ParamRequest reset;
+  reset.op = proto::ParamOp::kSet;
+  reset.param_id = budget_id;
+  reset.value = static_cast<float>(joint::find_parameter(budget_id)->default_value);
+  port_.system_in.push_back(frame(reset));
+  tick();
+  app_.background();
+  EXPECT_EQ(port_.stored.count, 2);
+
+  FakePort restarted;
+  restarted.has_stored = true;
+  restarted.stored = port_.stored;
+  auto controller = std::make_unique<joint::JointController>();
+  JointApp app(&restarted, controller.get());
+  ASSERT_EQ(app.boot(joint::ControllerConfig{}, joint::JointNodeSettings{}), joint::ConfigError::kOk);
+  EXPECT_EQ(app.stored_params(), proto::StoredParams::kApplied);
+  EXPECT_EQ(controller->config().filter.gates.innovation_gate_chi2, 20.0f);
+  EXPECT_EQ(controller->config().mpc_settings.work_budget, joint::ControllerConfig{}.mpc_settings.work_budget);
+  float rate = 0.0f;
+  ASSERT_TRUE(app.node().get_param(kTelemetryRateId, &rate));
+  EXPECT_EQ(rate, 50.0f);
+}
+
 TEST_F(JointAppTest, StoredParametersAreAppliedAtBoot) {
   port_.has_stored = true;
   port_.stored.count = 2;

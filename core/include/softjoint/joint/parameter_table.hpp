@@ -49,7 +49,7 @@ struct ParameterDef {
   FieldKind kind;
   uint8_t field_bytes;  // sizeof the field (an enumeration's underlying type)
   uint8_t enum_count;
-  bool persisted;       // stored in the firmware's parameter record
+  bool persisted;       // survives a restart when it differs from its default: every writable parameter
   bool read_only;       // never set over the bus or by a file (firmware_build)
   bool required;        // a parameter file must give it (the identified joint model)
   bool disarmed_only;   // set only while disarmed (every parameter today)
@@ -75,7 +75,7 @@ protocol::ParamStatus check_parameter_value(const ParameterDef& def, double valu
 // check_parameter_value plus read_only and the armed rule.
 protocol::ParamStatus check_parameter_set(const ParameterDef& def, double value, bool armed);
 
-// The number of persisted parameters (the firmware's ParameterRecord must hold them all).
+// The number of persisted parameters (the firmware's ParameterRecord must hold them all, each changed).
 std::size_t persisted_parameter_count();
 
 // A 24-bit hash (FNV-1a, folded) of every parameter's id and default: the firmware_build parameter, so the bus

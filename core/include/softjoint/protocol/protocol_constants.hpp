@@ -6,8 +6,8 @@
 namespace softjoint::protocol {
 
 inline constexpr uint8_t kProtocolVersionMajor = 1;
-inline constexpr uint8_t kProtocolVersionMinor = 1;
-inline constexpr const char* kProtocolVersionString = "1.1";  // DBC VERSION
+inline constexpr uint8_t kProtocolVersionMinor = 2;
+inline constexpr const char* kProtocolVersionString = "1.2";  // DBC VERSION
 inline constexpr uint16_t kParamSchemaVersion = 2;
 
 inline constexpr unsigned kNodeBits = 6;

@@ -28,8 +28,10 @@
 // once (JointNode::tick, JointController::tick): the in-process closed loop's schedule, which a host board in
 // lockstep runs to stay bit-identical to it; a solve's work then counts with its tick, the mailbox stays idle.
 //
-// Stored parameters: boot() applies the record the port loaded, entry by entry through JointNode::set_param (the
-// bus's checks), and every heartbeat reports the outcome (stored_params: none, applied, refused, partly_applied).
+// Stored parameters: after an accepted set, background() stores every writable parameter that differs from the
+// image's default. boot() applies the record the port loaded, entry by entry through JointNode::set_param (the
+// bus's checks, so a value beyond a limit of this image is refused), and every heartbeat reports the outcome
+// (stored_params: none, applied, refused, partly_applied).
 //
 // Parameter frames (param_request) are held back while an MPC solve is in flight, because a parameter set
 // reconfigures the controller (JointController::configure must not run under a solve).
@@ -113,6 +115,7 @@ class JointApp {
   protocol::CanFrame held_param_frame_;  // a parameter frame waiting for the MPC to go idle
   bool param_frame_held_ = false;
   volatile bool store_pending_ = false;  // set by the inner tick, served by background()
+  ParameterRecord record_;  // boot()'s and background()'s (a member: 900 B off the stack of either)
 };
 
 }  // namespace softjoint::fw::app

@@ -10,7 +10,9 @@
 //   ...     payload
 //   last    CRC-32 (IEEE 802.3: reflected polynomial 0xEDB88320, init and final xor 0xFFFFFFFF) of everything
 //           before it. Software CRC rather than the STM32 CRC unit: the host tools can check a dumped record.
-// Payload: one 8-byte entry per persisted parameter: id [15:0], reserved [31:16] = 0, then the value as float32.
+// Payload: one 8-byte entry per persisted parameter that differs from the image's default (JointApp stores only
+// what the operator changed: an image with new defaults keeps the operator's choices and takes the rest): id [15:0],
+// reserved [31:16] = 0, then the value as float32 (the bus's type; a value set over the bus is exact in it).
 
 #include <cstddef>
 #include <cstdint>
@@ -21,7 +23,9 @@ uint32_t crc32_ieee(const uint8_t* data, size_t size, uint32_t crc = 0);
 
 inline constexpr uint32_t kParamRecordMagic = 0x52504A53U;
 inline constexpr size_t kParamRecordHeaderBytes = 12;
-inline constexpr size_t kMaxParamEntries = 32;
+// Every writable parameter of the table, changed at once (tests/unit/fw_app checks persisted_parameter_count()),
+// with room for new ones.
+inline constexpr size_t kMaxParamEntries = 112;
 inline constexpr size_t kParamEntryBytes = 8;
 inline constexpr size_t kMaxPayloadBytes = kMaxParamEntries * kParamEntryBytes;
 inline constexpr size_t kMaxParamRecordBytes = kParamRecordHeaderBytes + kMaxPayloadBytes + 4;
@@ -45,7 +49,7 @@ struct ParameterEntry {
   uint16_t id = 0;
   float value = 0.0f;
 };
-// The persisted parameters as JointApp stores and restores them.
+// The changed parameters as JointApp stores and restores them.
 struct ParameterRecord {
   static constexpr int kCapacity = static_cast<int>(kMaxParamEntries);
   int count = 0;
