@@ -551,16 +551,17 @@ bool run_montecarlo(const RunContext& ctx, JsonObject* summary, std::string* err
     ov("accel_bias_sd_m_per_s2", nominal.accel_bias_sd_m_per_s2 * fb);
     RunLog log;
     if (!run_scenario(ctx, ctx.controller, sc, &log, error, /*keep_seed=*/true)) return false;
-    if (run < 3) {
-      char file[48];
-      std::snprintf(file, sizeof file, "montecarlo_run%02d.csv", run);
-      if (!write_csv(ctx, log, file, error)) return false;
-    }
     const Series s = complete_steps(log, 0.2);
     const ReachResult r = error_after_reach(s, kReachBand_rad);
     quality.add(log, 0.2);
     const int faults = faults_seen(log);
     const bool pass = r.not_reached == 0 && r.max_error_rad * kRadToDeg < 2.0 && faults == 0;
+    // The first three runs' traces as examples, and every failing run's, so a failure can be looked at.
+    if (run < 3 || !pass) {
+      char file[48];
+      std::snprintf(file, sizeof file, "montecarlo_run%02d.csv", run);
+      if (!write_csv(ctx, log, file, error)) return false;
+    }
     passed += pass ? 1 : 0;
     errors.push_back(r.max_error_rad * kRadToDeg);
     latencies.push_back(latency_ms);

@@ -9,6 +9,8 @@
 #include <numeric>
 #include <sstream>
 
+#include "softjoint/joint/controller_config.hpp"
+
 namespace softjoint::sysid {
 namespace {
 
@@ -59,8 +61,16 @@ SysidConfig short_config(const sim::PlantParams& plant, uint64_t seed) {
   SysidConfig c;
   c.plant = plant;
   c.seed = seed;
-  c.pid.kp_per_kPa = 0.05;
-  c.pid.ki_per_kPa_s = 0.5;
+  // The pressure loop the controller ships (the parameter table's) without its derivative: the model's pressure
+  // pole describes the PI loop, and the derivative, a phase lead for sensor latency, stays a correction on it
+  // (sim_host/params/controller_tuned.ini has the comparison with a model identified with it).
+  const control::PidParams<float> shipped = joint::ControllerConfig{}.pid;
+  c.pid.kp_per_kPa = shipped.kp_per_kPa;
+  c.pid.ki_per_kPa_s = shipped.ki_per_kPa_s;
+  c.pid.kd_s_per_kPa = 0.0;
+  c.pid.derivative_filter_s = shipped.derivative_filter_s;
+  c.pid.output_min = shipped.output_min;
+  c.pid.output_max = shipped.output_max;
   c.grid_min_kPa = c.op0_kPa - 5.0 * kPsi_kPa;
   c.grid_max_kPa = c.op0_kPa + 5.0 * kPsi_kPa;
   c.grid_step_kPa = 5.0 * kPsi_kPa;
@@ -363,7 +373,7 @@ std::string format_report(const SysidConfig& c, const SysidResult& r) {
       r.held_out.step_rad * kRad_deg, r.held_out.rms_error_rad * kRad_deg,
       100.0 * r.held_out.rms_error_rad / std::fabs(r.held_out.step_rad), r.held_out.final_error_rad * kRad_deg);
   add("# gyro bias calibrated at rest: %.5f rad/s", r.gyro_bias_rad_per_s);
-  add("# pressure PID used for the steps (the controller must run the same loop): kp = %g 1/kPa, ki = %g 1/(kPa s), "
+  add("# pressure PID used for the steps (the controller runs the same kp and ki): kp = %g 1/kPa, ki = %g 1/(kPa s), "
       "kd = %g s/kPa",
       c.pid.kp_per_kPa, c.pid.ki_per_kPa_s, c.pid.kd_s_per_kPa);
   add("# simulator seed %llu", static_cast<unsigned long long>(c.seed));

@@ -1,6 +1,6 @@
 // sysid: run the paper's identification on the simulator and write the controller's parameter file.
 //   sysid [--out FILE] [--surface-csv FILE] [--short] [--seed N] [--plant FILE] [--set key=value]...
-//         [--kp K] [--ki K]
+//         [--kp K] [--ki K] [--kd K]   (the pressure PID; default: the shipped kp and ki, kd 0: sysid.cpp says why)
 #include <cstdio>
 #include <filesystem>
 #include <cstdlib>
@@ -18,7 +18,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   bool short_run = false;
   uint64_t seed = 1;
-  double kp = 0.05, ki = 0.5;
+  double kp = -1.0, ki = -1.0, kd = -1.0;  // < 0: the shipped loop's (short_config)
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -36,10 +36,11 @@ int main(int argc, char** argv) {
     else if (a == "--set") overrides.push_back(next());
     else if (a == "--kp") kp = std::atof(next().c_str());
     else if (a == "--ki") ki = std::atof(next().c_str());
+    else if (a == "--kd") kd = std::atof(next().c_str());
     else {
       std::fprintf(stderr,
                    "usage: sysid [--out FILE] [--surface-csv FILE] [--short] [--seed N] [--plant FILE] "
-                   "[--set key=value]... [--kp K] [--ki K]\n");
+                   "[--set key=value]... [--kp K] [--ki K] [--kd K]\n");
       return 2;
     }
   }
@@ -59,8 +60,9 @@ int main(int argc, char** argv) {
     config.angle_steps_kPa = full.angle_steps_kPa;
     config.stiffness_grid_kPa = full.stiffness_grid_kPa;
   }
-  config.pid.kp_per_kPa = kp;
-  config.pid.ki_per_kPa_s = ki;
+  if (kp >= 0.0) config.pid.kp_per_kPa = kp;
+  if (ki >= 0.0) config.pid.ki_per_kPa_s = ki;
+  if (kd >= 0.0) config.pid.kd_s_per_kPa = kd;
   sysid::SysidResult result;
   if (!sysid::run_sysid(config, &result)) {
     std::fprintf(stderr, "sysid: %s\n", result.error.c_str());
