@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "controller_config_file.hpp"
 #include "plant_params.hpp"
@@ -76,6 +77,59 @@ TEST(ClosedLoopSteps, ReachesTheGoalsWithoutFaultsAndIsDeterministic) {
   closed_loop::RunLog c;
   ASSERT_TRUE(run_scenario(other, other.controller, short_steps(), &c, &error)) << error;
   EXPECT_FALSE(closed_loop::logs_identical(a, c));
+}
+
+// The Monte Carlo's worst plant (montecarlo seed 2, run 17): 17 ms of sensor latency, which the pressure loops see
+// too, valves 13 % faster, bladders 14 % smaller, 25 % less damping. Without the pressure derivative (pid.kd) the
+// PI loops and the MPC lock into a 7 Hz limit cycle, valves banging (measured: 15.3 deg peak to peak in the last
+// second of the first hold); with it 1.35 deg, the end of the step's settling. The bound sits between the two.
+double hold_peak_to_peak_deg(const joint::ControllerConfig& config) {
+  RunContext ctx = context();
+  sim::PlantParams nominal;
+  std::string error;
+  EXPECT_TRUE(sim::load_plant_params(ctx.plant_file, &nominal, &error)) << error;
+  // The Monte Carlo's run exactly (its fig7 steps, its seed), up to the end of the first 30 deg hold.
+  closed_loop::Scenario sc;
+  EXPECT_TRUE(closed_loop::builtin_scenario("fig7", static_cast<uint8_t>(joint::ControlMode::kPositionStiffnessMpc), &sc));
+  sc.duration_s = 2.6;
+  while (!sc.operator_events.empty() && sc.operator_events.back().at_us > closed_loop::to_us(sc.duration_s)) {
+    sc.operator_events.pop_back();
+  }
+  sc.seed = 2017;
+  sc.sensor_delay_ticks = 17;
+  auto scaled = [&sc](const char* key, double value) {
+    char text[128];
+    std::snprintf(text, sizeof text, "%s=%.17g", key, value);  // conductances are ~1e-9: no fixed point
+    sc.plant_overrides.push_back(text);
+  };
+  scaled("inertia_kg_m2", nominal.inertia_kg_m2 * 1.1129);
+  scaled("damping_Nm_s_per_rad", nominal.damping_Nm_s_per_rad * 0.7483);
+  scaled("valve_conductance_m3_per_s_Pa", nominal.valve_conductance_m3_per_s_Pa * 1.1299);
+  scaled("bladder_volume_m3", nominal.bladder_volume_m3 * 0.8568);
+  scaled("hysteresis_torque_Nm", nominal.hysteresis_torque_Nm * 0.7254);
+  scaled("hysteresis_pressure_coeff_Nm_per_Pa", nominal.hysteresis_pressure_coeff_Nm_per_Pa * 0.7254);
+  closed_loop::RunLog log;
+  EXPECT_TRUE(run_scenario(ctx, config, sc, &log, &error, /*keep_seed=*/true)) << error;
+  EXPECT_EQ(faults_seen(log), 0);
+  // The last second of the 30 deg hold (2.6 s ends it).
+  double lo = 1e9, hi = -1e9;
+  for (const auto& r : log.rows) {
+    if (r.t_s > 1.6 && r.t_s <= 2.6) {
+      lo = std::fmin(lo, r.theta_rad);
+      hi = std::fmax(hi, r.theta_rad);
+    }
+  }
+  EXPECT_LT(lo, hi);
+  return (hi - lo) / kDeg_rad;
+}
+
+TEST(ClosedLoopSteps, HoldsWithoutALimitCycleAtSeventeenMillisecondsOfLatency) {
+  const joint::ControllerConfig shipped = context().controller;
+  ASSERT_GT(shipped.pid.kd_s_per_kPa, 0.0f);
+  EXPECT_LT(hold_peak_to_peak_deg(shipped), 4.0);
+  joint::ControllerConfig without_derivative = shipped;
+  without_derivative.pid.kd_s_per_kPa = 0.0f;
+  EXPECT_GT(hold_peak_to_peak_deg(without_derivative), 4.0);  // the check can fail
 }
 
 }  // namespace

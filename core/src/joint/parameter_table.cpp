@@ -36,7 +36,7 @@ constexpr unsigned kRO = 4u;  // read-only
     "kPa", 10, L::kMaxPressure_kPa, 137.9, 0)                                                                       \
   P("pid.kp_per_kPa", 30, pid.kp_per_kPa, "1/kPa", 0, 10, 0.05, 0)                                                 \
   P("pid.ki_per_kPa_s", 31, pid.ki_per_kPa_s, "1/(kPa s)", 0, 100, 0.5, 0)                                         \
-  P("pid.kd_s_per_kPa", 32, pid.kd_s_per_kPa, "s/kPa", 0, 1, 0.0, 0)                                               \
+  P("pid.kd_s_per_kPa", 32, pid.kd_s_per_kPa, "s/kPa", 0, 1, 0.001, 0)                                               \
   P("stiffness.slope_kPa_per_rad", 40, stiffness_slope_kPa_per_rad, "kPa/rad", -500, 0, 0.0, 0)                    \
   N("firmware_build", param_id::kFirmwareBuild, kUint32, "", 0, 16777215, 0, kRO)                                    \
   P("stiffness.explicit_slope", 60, explicit_stiffness_slope, "", 0, 1, false, 0)                                  \
@@ -59,7 +59,7 @@ constexpr unsigned kRO = 4u;  // read-only
   P("offset_free", 115, offset_free, "", 0, 1, true, 0)                                                             \
   P("unity_pressure_gain", 116, unity_pressure_gain, "", 0, 1, true, 0)                                             \
   /* MPC cost (mpc_types.hpp), limits and solver settings. */                                                       \
-  P("mpc_weight.input_rate_per_kPa2", 120, mpc_weights.input_rate_per_kPa2, "1/kPa^2", 0, 1e6, 3.0, 0)              \
+  P("mpc_weight.input_rate_per_kPa2", 120, mpc_weights.input_rate_per_kPa2, "1/kPa^2", 0, 1e6, 2.5, 0)              \
   P("mpc_weight.terminal_angle_per_rad2", 121, mpc_weights.terminal_angle_per_rad2, "1/rad^2", 0, 1e8, 0.0, 0)      \
   P("mpc_weight.terminal_velocity_per_rad2_s2", 122, mpc_weights.terminal_velocity_per_rad2_s2, "s^2/rad^2", 0, 1e8, \
     0.0, 0)                                                                                                          \
