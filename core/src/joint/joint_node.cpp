@@ -177,15 +177,15 @@ FrameOutcome JointNode::on_system_frame(const proto::CanFrame& frame, uint64_t n
 }
 
 void JointNode::acknowledge(const proto::CanFrame& frame, proto::AckReason reason) {
-  proto::Message m;
-  m.kind = MessageKind::kCommandAck;
-  m.node = proto::node_of(frame.id);  // the id it was sent to, even when it was a node_id set
-  m.command_ack.command = proto::command_of(frame.id);
-  m.command_ack.detail = frame.dlc > 0 ? frame.data[0] : 0;
-  m.command_ack.accepted = reason == proto::AckReason::kAccepted;
-  m.command_ack.reason = reason;
-  m.command_ack.counter = ack_counter_++;
-  if (queue(m)) ++counters_.acks_sent;
+  proto::CommandAck ack;
+  ack.command = proto::command_of(frame.id);
+  ack.detail = frame.dlc > 0 ? frame.data[0] : 0;
+  ack.accepted = reason == proto::AckReason::kAccepted;
+  ack.reason = reason;
+  ack.counter = ack_counter_++;
+  proto::CanFrame out;
+  // To the id it was sent to, even when it was a node_id set.
+  if (queue(proto::encode(proto::node_of(frame.id), ack, &out), out)) ++counters_.acks_sent;
 }
 
 FrameOutcome JointNode::answer_malformed(const proto::CanFrame& frame, proto::DecodeStatus status) {
@@ -257,51 +257,78 @@ FrameOutcome JointNode::handle_command(const proto::Message& m, const proto::Can
   return FrameOutcome::kIgnored;
 }
 
+// Runs four times every tick (pressure, IMU accel and gyro, lockstep tick): each of the plant's streams is decoded
+// into its own message, not through the 152-byte Message of the generic decoder (the same decoder underneath,
+// so the same statuses); any other frame takes the generic path, which says what it is.
 FrameOutcome JointNode::on_plant_frame(const proto::CanFrame& frame) {
   ++counters_.frames_received;
-  proto::Message m;
-  const proto::DecodeStatus status = proto::decode(frame, plant_node_id_, &m);
-  if (status != proto::DecodeStatus::kOk) {
-    counters_.last_decode_status = status;
-    if (status == proto::DecodeStatus::kUnknownId) {
-      ++counters_.unknown_frames;
-      return finish(FrameOutcome::kUnknown);
-    }
-    if (status == proto::DecodeStatus::kWrongNode) {
-      ++counters_.ignored_frames;
-      return finish(FrameOutcome::kIgnored);
-    }
-    ++counters_.malformed_frames;
-    return finish(FrameOutcome::kMalformed);
-  }
-  switch (m.kind) {
-    case MessageKind::kPressureSample:
-      pressure_kPa_[0] = m.pressure_sample.pressure_0_kPa;
-      pressure_kPa_[1] = m.pressure_sample.pressure_1_kPa;
+  proto::DecodeStatus status = proto::DecodeStatus::kOk;
+  switch (proto::command_of(frame.id)) {
+    case proto::PressureSample::kCommand: {
+      proto::PressureSample m;
+      status = proto::decode(frame, plant_node_id_, &m);
+      if (status != proto::DecodeStatus::kOk) break;
+      pressure_kPa_[0] = m.pressure_0_kPa;
+      pressure_kPa_[1] = m.pressure_1_kPa;
       pressure_fresh_ = true;
       return finish(FrameOutcome::kAccepted);
-    case MessageKind::kImuAccel:
-      imu_.accel_x_m_per_s2 = m.imu_accel.accel_x_m_per_s2;
-      imu_.accel_y_m_per_s2 = m.imu_accel.accel_y_m_per_s2;
+    }
+    case proto::ImuAccel::kCommand: {
+      proto::ImuAccel m;
+      status = proto::decode(frame, plant_node_id_, &m);
+      if (status != proto::DecodeStatus::kOk) break;
+      imu_.accel_x_m_per_s2 = m.accel_x_m_per_s2;
+      imu_.accel_y_m_per_s2 = m.accel_y_m_per_s2;
       accel_fresh_ = true;
       return finish(FrameOutcome::kAccepted);
-    case MessageKind::kImuGyro:
-      imu_.gyro_z_rad_per_s = m.imu_gyro.gyro_z_rad_per_s;
+    }
+    case proto::ImuGyro::kCommand: {
+      proto::ImuGyro m;
+      status = proto::decode(frame, plant_node_id_, &m);
+      if (status != proto::DecodeStatus::kOk) break;
+      imu_.gyro_z_rad_per_s = m.gyro_z_rad_per_s;
       gyro_fresh_ = true;
       return finish(FrameOutcome::kAccepted);
-    case MessageKind::kLockstepTick:
+    }
+    case proto::LockstepTick::kCommand: {
+      proto::LockstepTick m;
+      status = proto::decode(frame, plant_node_id_, &m);
+      if (status != proto::DecodeStatus::kOk) break;
       lockstep_pending_ = true;
-      lockstep_sequence_ = m.lockstep_tick.sequence;
-      lockstep_time_us_ = m.lockstep_tick.time_us;
+      lockstep_sequence_ = m.sequence;
+      lockstep_time_us_ = m.time_us;
       return finish(FrameOutcome::kAccepted);
-    case MessageKind::kValveCommand:
-      ++counters_.ignored_frames;  // our own output (or another controller's)
-      return finish(FrameOutcome::kIgnored);
+    }
     default:
-      break;
+      return on_other_plant_frame(frame);
+  }
+  return plant_decode_failure(status);
+}
+
+FrameOutcome JointNode::on_other_plant_frame(const proto::CanFrame& frame) {
+  proto::Message m;
+  const proto::DecodeStatus status = proto::decode(frame, plant_node_id_, &m);
+  if (status != proto::DecodeStatus::kOk) return plant_decode_failure(status);
+  if (m.kind == MessageKind::kValveCommand) {
+    ++counters_.ignored_frames;  // our own output (or another controller's)
+    return finish(FrameOutcome::kIgnored);
   }
   ++counters_.wrong_bus_frames;
   return finish(FrameOutcome::kWrongBus);
+}
+
+FrameOutcome JointNode::plant_decode_failure(proto::DecodeStatus status) {
+  counters_.last_decode_status = status;
+  if (status == proto::DecodeStatus::kUnknownId) {
+    ++counters_.unknown_frames;
+    return finish(FrameOutcome::kUnknown);
+  }
+  if (status == proto::DecodeStatus::kWrongNode) {
+    ++counters_.ignored_frames;
+    return finish(FrameOutcome::kIgnored);
+  }
+  ++counters_.malformed_frames;
+  return finish(FrameOutcome::kMalformed);
 }
 
 bool JointNode::take_lockstep_tick(uint32_t* sequence, uint32_t* time_us) {
@@ -350,19 +377,21 @@ void JointNode::after_tick(const TickOutputs& out, uint64_t now) {
     restart_telemetry_ = false;
     next_telemetry_us_ = now;
   }
-  if (now >= next_heartbeat_us_) {
-    queue_heartbeat();
+  const bool heartbeat_due = now >= next_heartbeat_us_;
+  const bool telemetry_due = settings_.telemetry_rate_hz > 0 && now >= next_telemetry_us_;
+  if (!heartbeat_due && !telemetry_due) return;
+  const ControllerStatus status = controller_->status();  // one for both frames
+  if (heartbeat_due) {
+    queue_heartbeat(status);
     next_heartbeat_us_ += settings_.heartbeat_period_us;
     // After a long stall keep the period from now instead of sending a burst of late heartbeats.
     if (next_heartbeat_us_ <= now) next_heartbeat_us_ = now + settings_.heartbeat_period_us;
   }
-  if (settings_.telemetry_rate_hz > 0) {
+  if (telemetry_due) {
     const uint64_t period_us = 1000000u / settings_.telemetry_rate_hz;
-    if (now >= next_telemetry_us_) {
-      queue_telemetry();
-      next_telemetry_us_ += period_us;
-      if (next_telemetry_us_ <= now) next_telemetry_us_ = now + period_us;
-    }
+    queue_telemetry(status);
+    next_telemetry_us_ += period_us;
+    if (next_telemetry_us_ <= now) next_telemetry_us_ = now + period_us;
   }
 }
 
@@ -384,49 +413,51 @@ bool JointNode::valve_command_frame(const TickOutputs& outputs, proto::CanFrame*
   return proto::encode(plant_node_id_, v, frame) == proto::EncodeStatus::kOk;
 }
 
-void JointNode::queue_heartbeat() {
-  const ControllerStatus& s = controller_->status();
-  proto::Message m;
-  m.kind = MessageKind::kHeartbeat;
-  m.node = settings_.node_id;
-  m.heartbeat.state = static_cast<proto::JointState>(s.state);
-  m.heartbeat.mode = static_cast<proto::ControlMode>(s.mode);
-  m.heartbeat.error_bits = s.latched_faults;
-  m.heartbeat.loop_overrun = overrun_since_heartbeat_;
-  m.heartbeat.mpc_budget_exhausted = s.mpc_budget_exhausted != budget_exhausted_at_heartbeat_;
+// The periodic frames are encoded from their own messages (not a Message, whose 152 bytes would be cleared for
+// each): they go out every 10 ms, and the heartbeat's tick is the inner loop's longest.
+void JointNode::queue_heartbeat(const ControllerStatus& s) {
+  proto::Heartbeat m;
+  m.state = static_cast<proto::JointState>(s.state);
+  m.mode = static_cast<proto::ControlMode>(s.mode);
+  m.error_bits = s.latched_faults;
+  m.loop_overrun = overrun_since_heartbeat_;
+  m.mpc_budget_exhausted = s.mpc_budget_exhausted != budget_exhausted_at_heartbeat_;
   budget_exhausted_at_heartbeat_ = s.mpc_budget_exhausted;
-  m.heartbeat.counter = heartbeat_counter_++;
-  m.heartbeat.reset_cause = settings_.reset_cause;
-  m.heartbeat.stored_params = stored_params_;
+  m.counter = heartbeat_counter_++;
+  m.reset_cause = settings_.reset_cause;
+  m.stored_params = stored_params_;
   overrun_since_heartbeat_ = false;
-  queue(m);
+  proto::CanFrame frame;
+  if (queue(proto::encode(settings_.node_id, m, &frame), frame)) ++counters_.heartbeats_sent;
 }
 
-void JointNode::queue_telemetry() {
-  const ControllerStatus& s = controller_->status();
-  proto::Message m;
-  m.node = settings_.node_id;
-  m.kind = MessageKind::kTelemetryState;
-  m.telemetry_state.theta_rad = clamp_to(s.theta_rad, -3.2768f, 3.2767f);
-  m.telemetry_state.thetadot_rad_per_s = clamp_to(s.thetadot_rad_per_s, -32.768f, 32.767f);
-  m.telemetry_state.pressure_0_kPa = clamp_to(s.pressure_kPa[0], -327.68f, 327.67f);
-  m.telemetry_state.pressure_1_kPa = clamp_to(s.pressure_kPa[1], -327.68f, 327.67f);
-  queue(m);
-  m.kind = MessageKind::kTelemetryControl;
-  m.telemetry_control.pressure_d0_kPa = clamp_to(s.desired_pressure_kPa[0], -327.68f, 327.67f);
-  m.telemetry_control.pressure_d1_kPa = clamp_to(s.desired_pressure_kPa[1], -327.68f, 327.67f);
-  m.telemetry_control.mpc_status = telemetry_mpc_status(s);
-  m.telemetry_control.mpc_iterations =
+void JointNode::queue_telemetry(const ControllerStatus& s) {
+  proto::TelemetryState state;
+  state.theta_rad = clamp_to(s.theta_rad, -3.2768f, 3.2767f);
+  state.thetadot_rad_per_s = clamp_to(s.thetadot_rad_per_s, -32.768f, 32.767f);
+  state.pressure_0_kPa = clamp_to(s.pressure_kPa[0], -327.68f, 327.67f);
+  state.pressure_1_kPa = clamp_to(s.pressure_kPa[1], -327.68f, 327.67f);
+  proto::CanFrame frame;
+  queue(proto::encode(settings_.node_id, state, &frame), frame);
+  proto::TelemetryControl control;
+  control.pressure_d0_kPa = clamp_to(s.desired_pressure_kPa[0], -327.68f, 327.67f);
+  control.pressure_d1_kPa = clamp_to(s.desired_pressure_kPa[1], -327.68f, 327.67f);
+  control.mpc_status = telemetry_mpc_status(s);
+  control.mpc_iterations =
       static_cast<uint8_t>(s.mpc_iterations < 0 ? 0 : (s.mpc_iterations > 255 ? 255 : s.mpc_iterations));
   // A period without a solve reports 0, not the last solve's time (which may be long ago, in another mode).
-  m.telemetry_control.solve_time_s = solve_timed_since_telemetry_ ? clamp_to(last_compute_s_, 0.0f, 0.065535f) : 0.0f;
+  control.solve_time_s = solve_timed_since_telemetry_ ? clamp_to(last_compute_s_, 0.0f, 0.065535f) : 0.0f;
   solve_timed_since_telemetry_ = false;
-  queue(m);
+  if (queue(proto::encode(settings_.node_id, control, &frame), frame)) ++counters_.telemetry_sent;
 }
 
 bool JointNode::queue(const proto::Message& message) {
   proto::CanFrame frame;
-  if (proto::encode(message, &frame) != proto::EncodeStatus::kOk) {
+  return queue(proto::encode(message, &frame), frame);
+}
+
+bool JointNode::queue(proto::EncodeStatus encoded, const proto::CanFrame& frame) {
+  if (encoded != proto::EncodeStatus::kOk) {
     ++counters_.encode_errors;
     return false;
   }

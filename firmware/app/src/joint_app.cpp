@@ -10,6 +10,8 @@ constexpr uint32_t kCommandMask = (1u << protocol::kCommandBits) - 1u;
 
 bool is_command(const protocol::CanFrame& f, uint8_t command) { return (f.id & kCommandMask) == command; }
 
+uint8_t saturate8(uint32_t n) { return static_cast<uint8_t>(n > 255u ? 255u : n); }
+
 }  // namespace
 
 joint::ConfigError JointApp::boot(const joint::ControllerConfig& config, const joint::JointNodeSettings& settings) {
@@ -43,40 +45,44 @@ joint::ConfigError JointApp::boot(const joint::ControllerConfig& config, const j
 
 uint32_t JointApp::work_since(uint32_t counter0) { return (port_->work_counter() - counter0) * port_->work_per_count(); }
 
-void JointApp::drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us) {
+uint32_t JointApp::drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us) {
   protocol::CanFrame f;
+  uint32_t n = 0;
   while (port_->receive_plant_frame(&f)) {
+    ++n;
     node_.on_plant_frame(f);
     uint32_t sequence = 0;
     // Stop at a lockstep tick: frames behind it belong to the next tick.
     if (node_.take_lockstep_tick(&sequence, lockstep_time_us)) {
       *lockstep = true;
-      return;
+      break;
     }
   }
+  return n;
 }
 
-void JointApp::drain_system_frames(uint64_t now_us) {
+uint32_t JointApp::drain_system_frames(uint64_t now_us, uint32_t* sent) {
   protocol::CanFrame f;
-  for (;;) {
+  uint32_t n = 0;
+  for (;; ++n) {
     if (param_frame_held_) {
-      if (mailbox_.busy()) return;  // keep the order: nothing overtakes the held parameter frame
+      if (mailbox_.busy()) return n;  // keep the order: nothing overtakes the held parameter frame
       f = held_param_frame_;
       param_frame_held_ = false;
     } else if (!port_->receive_system_frame(&f)) {
-      return;
+      return n;
     }
     if (is_command(f, protocol::ParamRequest::kCommand) && mailbox_.busy()) {
       held_param_frame_ = f;
       param_frame_held_ = true;
       ++stats_.param_frames_deferred;
-      return;
+      return n;
     }
     const uint32_t refused_before = node_.counters().param_refused;
     const joint::FrameOutcome outcome = node_.on_system_frame(f, now_us);
     note_param_set(f, refused_before);
     port_->system_frame_handled(f, outcome, now_us);
-    send_system_frames();  // each command's answer at once: a burst would otherwise fill the node's ring
+    *sent += send_system_frames();  // each command's answer at once: a burst would otherwise fill the node's ring
   }
 }
 
@@ -89,27 +95,44 @@ void JointApp::note_param_set(const protocol::CanFrame& f, uint32_t refused_befo
   }
 }
 
-void JointApp::send_frames(const joint::TickOutputs& out) {
+uint32_t JointApp::send_frames(const joint::TickOutputs& out) {
   port_->write_valves(out.valve_command);
   protocol::CanFrame f;
-  if (node_.valve_command_frame(out, &f)) {
-    port_->send_plant_frame(f);  // a real board has no plant bus: refused there, not counted
-  }
-  send_system_frames();
+  uint32_t n = 0;
+  if (node_.valve_command_frame(out, &f) && port_->send_plant_frame(f)) ++n;  // a real board has no plant bus
+  return n + send_system_frames();
 }
 
-void JointApp::send_system_frames() {
+uint32_t JointApp::send_system_frames() {
   protocol::CanFrame f;
+  uint32_t n = 0;
   while (node_.pop_tx(&f)) {
-    if (!port_->send_system_frame(f)) ++stats_.tx_dropped;
+    if (port_->send_system_frame(f)) {
+      ++n;
+    } else {
+      ++stats_.tx_dropped;
+    }
   }
+  return n;
 }
+
+void JointApp::keep_if_worst(const TickProfile& profile) {
+  TickProfile* w = stats_.worst_ticks;
+  if (profile.work <= w[kWorstTicks - 1].work) return;
+  int i = kWorstTicks - 1;
+  for (; i > 0 && w[i - 1].work < profile.work; --i) w[i] = w[i - 1];
+  w[i] = profile;
+}
+
 
 void JointApp::inner_tick() {
   const uint32_t c0 = port_->work_counter();
+  TickProfile profile;
+  profile.tick = stats_.ticks;
   bool lockstep = false;
   uint32_t lockstep_time_us = 0;
-  drain_plant_frames(&lockstep, &lockstep_time_us);
+  profile.plant_frames = saturate8(drain_plant_frames(&lockstep, &lockstep_time_us));
+  const uint32_t c1 = port_->work_counter();
   const uint64_t now_us = lockstep ? lockstep_time_us : port_->now_us();
   if (lockstep) ++stats_.lockstep_ticks;
   bool overrun = has_ticked_ && now_us - last_tick_us_ > inner_period_us_ + inner_period_us_ / 2;
@@ -121,7 +144,13 @@ void JointApp::inner_tick() {
   joint::MpcResult result;
   uint32_t mpc_work_units = 0;
   const bool arrived = mailbox_.take(&result, &mpc_work_units);
-  drain_system_frames(now_us);
+  const joint::JointState state_before = node_.controller().state_machine().state();
+  const joint::ControlMode mode_before = node_.controller().state_machine().mode();
+  const uint32_t heartbeats_before = node_.counters().heartbeats_sent;
+  const uint32_t telemetry_before = node_.counters().telemetry_sent;
+  uint32_t sent = 0;
+  profile.system_frames = saturate8(drain_system_frames(now_us, &sent));
+  const uint32_t c2 = port_->work_counter();
   joint::TickInputs in = node_.take_tick_inputs(now_us);
   SensorReadings sensors;
   port_->read_sensors(&sensors);
@@ -139,6 +168,7 @@ void JointApp::inner_tick() {
   const joint::TickOutputs out = schedule_ == MpcSchedule::kInline
                                      ? node_.tick(in)
                                      : node_.tick_split(in, arrived ? &result : nullptr, &request);
+  const uint32_t c3 = port_->work_counter();
   last_outputs_ = out;
   if (out.mpc_ran) ++stats_.mpc_applied;
   if (out.mpc_requested && schedule_ == MpcSchedule::kSplit) {
@@ -150,13 +180,34 @@ void JointApp::inner_tick() {
       overrun = true;
     }
   }
-  send_frames(out);
+  sent += send_frames(out);
   port_->kick_watchdog();
 
-  const uint32_t work = work_since(c0);
+  const uint32_t c4 = port_->work_counter();
+  const uint32_t per_count = port_->work_per_count();
+  const uint32_t work = (c4 - c0) * per_count;
   ++stats_.ticks;
   stats_.tick_work_total += work;
   if (work > stats_.tick_work_max) stats_.tick_work_max = work;
+  if (work > stats_.worst_ticks[kWorstTicks - 1].work) {
+    profile.work = work;
+    profile.plant_rx_work = (c1 - c0) * per_count;
+    profile.system_rx_work = (c2 - c1) * per_count;
+    profile.control_work = (c3 - c2) * per_count;
+    profile.tx_work = (c4 - c3) * per_count;
+    profile.frames_sent = saturate8(sent);
+    const joint::JointStateMachine& sm = node_.controller().state_machine();
+    uint16_t events = 0;
+    if (arrived) events |= kTickMpcArrived;
+    if (out.mpc_ran) events |= kTickMpcApplied;
+    if (out.mpc_requested) events |= kTickMpcRequested;
+    if (node_.counters().heartbeats_sent != heartbeats_before) events |= kTickHeartbeat;
+    if (node_.counters().telemetry_sent != telemetry_before) events |= kTickTelemetry;
+    if (sm.state() != state_before || sm.mode() != mode_before) events |= kTickStateChange;
+    if (lockstep) events |= kTickLockstep;
+    profile.events = events;
+    keep_if_worst(profile);
+  }
   // Telemetry's solve time is that of the MPC step whose result this tick applied (inline: the whole tick's).
   const bool inline_mpc = schedule_ == MpcSchedule::kInline;
   if (inline_mpc && out.mpc_ran) stats_.mpc_work.add(work);

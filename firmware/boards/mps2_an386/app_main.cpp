@@ -63,6 +63,28 @@ void print_stats() {
   out.value("lockstep_ticks", s.lockstep_ticks);
   out.value("tick_instructions_max", s.tick_work_max);
   out.value("tick_instructions_mean", s.ticks == 0 ? 0.0 : static_cast<double>(s.tick_work_total) / s.ticks);
+  // The longest ticks and what they did (fw::app::TickProfile): worst_tick_<rank>_<field>, rank 0 the longest.
+  for (int i = 0; i < fw::app::kWorstTicks; ++i) {
+    const fw::app::TickProfile& w = s.worst_ticks[i];
+    const auto field = [&](const char* name, std::uint32_t v) {
+      char label[40] = "worst_tick_";
+      std::size_t n = 11;
+      label[n++] = static_cast<char>('0' + i);
+      while (*name != '\0' && n + 1 < sizeof label) label[n++] = *name++;
+      label[n] = '\0';
+      out.value(label, v);
+    };
+    field("_index", w.tick);
+    field("_instructions", w.work);
+    field("_plant_rx", w.plant_rx_work);
+    field("_system_rx", w.system_rx_work);
+    field("_control", w.control_work);
+    field("_tx", w.tx_work);
+    field("_plant_frames", w.plant_frames);
+    field("_system_frames", w.system_frames);
+    field("_frames_sent", w.frames_sent);
+    field("_events", w.events);
+  }
   out.value("mpc_solves", s.mpc_work.count());
   out.value("mpc_instructions_min", s.mpc_work.min());
   out.value("mpc_instructions_median", s.mpc_work.median());

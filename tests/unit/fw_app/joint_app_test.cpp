@@ -58,7 +58,7 @@ class FakePort final : public BoardPort {
   void system_frame_handled(const proto::CanFrame& f, joint::FrameOutcome outcome, uint64_t) override {
     handled.emplace_back(f, outcome);
   }
-  uint32_t work_counter() override { return counter += 10; }  // every read 10 counts later
+  uint32_t work_counter() override { return counter += counter_step; }  // every read counter_step counts later
   uint32_t work_per_count() override { return 4; }
   uint32_t work_per_second() override { return 1000000; }
 
@@ -79,6 +79,7 @@ class FakePort final : public BoardPort {
   bool refuse_stored = false;
   std::vector<std::pair<proto::CanFrame, joint::FrameOutcome>> handled;
   uint32_t counter = 0;
+  uint32_t counter_step = 10;
 };
 
 template <typename M>
@@ -155,7 +156,43 @@ TEST_F(JointAppTest, ATickAnswersTheBusWritesTheValvesAndKicksTheWatchdog) {
   EXPECT_EQ(v.valve_0, -1.0f);
   EXPECT_EQ(port_.kicks, 1);
   EXPECT_EQ(app_.stats().ticks, 1u);
-  EXPECT_EQ(app_.stats().tick_work_max, 10u * 4u);  // two counter reads 10 counts apart, 4 units per count
+  // Five counter reads 10 counts apart (the tick's start and the end of its four phases), 4 units per count.
+  EXPECT_EQ(app_.stats().tick_work_max, 4u * 10u * 4u);
+  const TickProfile& w = app_.stats().worst_ticks[0];
+  EXPECT_EQ(w.tick, 0u);
+  EXPECT_EQ(w.work, 160u);
+  EXPECT_EQ(w.plant_rx_work, 40u);
+  EXPECT_EQ(w.system_rx_work, 40u);
+  EXPECT_EQ(w.control_work, 40u);
+  EXPECT_EQ(w.tx_work, 40u);
+  EXPECT_EQ(w.plant_frames, 0u);
+  EXPECT_EQ(w.system_frames, 1u);
+  // The version reply, the heartbeat, the telemetry pair (100 Hz by default) and the valve command.
+  EXPECT_EQ(w.frames_sent, port_.system_out.size() + port_.plant_out.size());
+  EXPECT_EQ(w.frames_sent, 5u);
+  EXPECT_EQ(w.events, kTickHeartbeat | kTickTelemetry);
+}
+
+TEST_F(JointAppTest, TheLongestTicksAreKeptLongestFirstWithWhatTheyDid) {
+  boot();
+  at_rest();
+  const uint32_t steps[] = {10, 30, 5, 20, 25, 1};
+  for (uint32_t step : steps) {
+    port_.counter_step = step;
+    tick();
+  }
+  const TickProfile* w = app_.stats().worst_ticks;
+  static_assert(kWorstTicks == 4, "the ranks below");
+  const uint32_t expected_ticks[] = {1, 4, 3, 0};  // steps 30, 25, 20, 10
+  for (int r = 0; r < kWorstTicks; ++r) {
+    EXPECT_EQ(w[r].tick, expected_ticks[r]) << "rank " << r;
+    EXPECT_EQ(w[r].work, 4u * 4u * steps[expected_ticks[r]]) << "rank " << r;
+    EXPECT_EQ(w[r].plant_rx_work + w[r].system_rx_work + w[r].control_work + w[r].tx_work, w[r].work);
+  }
+  EXPECT_EQ(app_.stats().tick_work_max, w[0].work);
+  // Tick 0 sent the first heartbeat and telemetry; tick 4 neither (telemetry every 10 ms).
+  EXPECT_EQ(w[3].events & (kTickHeartbeat | kTickTelemetry), kTickHeartbeat | kTickTelemetry);
+  EXPECT_EQ(w[1].events & (kTickHeartbeat | kTickTelemetry), 0u);
 }
 
 TEST_F(JointAppTest, ALockstepTickTimesTheTickAndStopsTheDrainBehindIt) {

@@ -774,6 +774,61 @@ TEST_F(JointNodeTest, PlantFramesBecomeTickInputs) {
   EXPECT_EQ(node_.on_plant_frame(frame_of(p, 8)), FrameOutcome::kIgnored);
 }
 
+// The plant's streams are decoded each into its own message (on_plant_frame): what they refuse is classified
+// as the generic decoder says, and every other frame on the plant bus still takes the generic path.
+TEST_F(JointNodeTest, BadPlantFramesAreClassifiedLikeTheGenericDecoderSaysAndChangeNothing) {
+  proto::PressureSample p;
+  p.pressure_0_kPa = 12.0f;
+  proto::CanFrame short_sample = frame_of(p);
+  short_sample.dlc = 7;
+  EXPECT_EQ(node_.on_plant_frame(short_sample), FrameOutcome::kMalformed);
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kWrongDlc);
+  proto::ImuGyro g;
+  proto::CanFrame nan_gyro = frame_of(g);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::memcpy(&nan_gyro.data[0], &nan, 4);
+  EXPECT_EQ(node_.on_plant_frame(nan_gyro), FrameOutcome::kMalformed);
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kNotANumber);
+  proto::ImuAccel a;
+  EXPECT_EQ(node_.on_plant_frame(frame_of(a, 8)), FrameOutcome::kIgnored);  // another node's
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kWrongNode);
+  proto::CanFrame reserved = frame_of(proto::LockstepTick{});
+  reserved.id = 0x7FF;
+  EXPECT_EQ(node_.on_plant_frame(reserved), FrameOutcome::kMalformed);
+  EXPECT_EQ(node_.counters().last_decode_status, proto::DecodeStatus::kReservedId);
+  proto::CanFrame unknown{};
+  unknown.id = proto::make_id(kNode, 0x1F);
+  unknown.dlc = 8;
+  EXPECT_EQ(node_.on_plant_frame(unknown), FrameOutcome::kUnknown);
+  EXPECT_EQ(node_.on_plant_frame(frame_of(proto::ValveCommand{})), FrameOutcome::kIgnored);  // our own output
+  EXPECT_EQ(node_.on_plant_frame(frame_of(proto::Heartbeat{})), FrameOutcome::kWrongBus);
+  for (const proto::CanFrame& f : {short_sample, nan_gyro, reserved, unknown}) {
+    // The verdict kept is the generic decoder's for the same frame.
+    node_.on_plant_frame(f);
+    proto::Message m;
+    EXPECT_EQ(node_.counters().last_decode_status, proto::decode(f, kNode, &m));
+  }
+  const TickInputs in = node_.take_tick_inputs(1000);
+  EXPECT_FALSE(in.pressure_fresh);
+  EXPECT_FALSE(in.imu_fresh);
+  uint32_t seq = 0, t = 0;
+  EXPECT_FALSE(node_.take_lockstep_tick(&seq, &t));
+  EXPECT_EQ(node_.counters().malformed_frames, 3u + 3u);
+  EXPECT_EQ(node_.counters().unknown_frames, 2u);
+  EXPECT_EQ(node_.counters().ignored_frames, 2u);
+  EXPECT_EQ(node_.counters().wrong_bus_frames, 1u);
+}
+
+TEST_F(JointNodeTest, HeartbeatsAndTelemetryPairsSentAreCounted) {
+  settings_.telemetry_rate_hz = 100;
+  ASSERT_EQ(node_.boot(config_, settings_), ConfigError::kOk);
+  for (int i = 0; i < 250; ++i) tick();
+  EXPECT_EQ(sent_of(proto::MessageKind::kHeartbeat).size(), 3u);  // at 1, 101 and 201 ms
+  EXPECT_EQ(node_.counters().heartbeats_sent, 3u);
+  EXPECT_EQ(sent_of(proto::MessageKind::kTelemetryControl).size(), 25u);
+  EXPECT_EQ(node_.counters().telemetry_sent, 25u);
+}
+
 TEST_F(JointNodeTest, LockstepTickAndValveCommandFrame) {
   uint32_t seq = 0, t = 0;
   EXPECT_FALSE(node_.take_lockstep_tick(&seq, &t));

@@ -76,6 +76,8 @@ struct JointNodeCounters {
   uint32_t param_refused = 0;        // param responses with a status other than kOk
   uint32_t odd_emergency_stops = 0;  // emergency stops obeyed although not 8 zero bytes (a `022#` stop)
   uint32_t acks_sent = 0;            // command_ack frames queued
+  uint32_t heartbeats_sent = 0;      // heartbeats queued
+  uint32_t telemetry_sent = 0;       // telemetry pairs (state + control) queued
   uint32_t tx_overflows = 0;         // outgoing frames dropped because the ring was full
   uint32_t encode_errors = 0;        // outgoing frames the codec refused (a NaN telemetry value)
   uint32_t overruns = 0;             // loop overruns reported by the caller
@@ -146,14 +148,18 @@ class JointNode {
   // A command frame for this node the codec refused: answered with a refusal (and a param_response).
   FrameOutcome answer_malformed(const protocol::CanFrame& frame, protocol::DecodeStatus status);
   void acknowledge(const protocol::CanFrame& frame, protocol::AckReason reason);
+  FrameOutcome on_other_plant_frame(const protocol::CanFrame& frame);  // not one of the plant's four streams
+  FrameOutcome plant_decode_failure(protocol::DecodeStatus status);
   void after_tick(const TickOutputs& out, uint64_t now_us);
   FrameOutcome count_command(CommandStatus status, const protocol::CanFrame& frame, protocol::MessageKind kind);
   protocol::ParamStatus answer_param(const protocol::ParamRequest& request);
   void queue_param_response(uint8_t node, protocol::ParamOp op, uint16_t id, protocol::ParamStatus status);
   void carry_bladder_limits(ControllerConfig* config) const;
-  void queue_heartbeat();
-  void queue_telemetry();
+  void queue_heartbeat(const ControllerStatus& status);
+  void queue_telemetry(const ControllerStatus& status);
   bool queue(const protocol::Message& message);
+  // An encoded frame (encoded: its encoder's verdict) into the ring; counts what it refuses.
+  bool queue(protocol::EncodeStatus encoded, const protocol::CanFrame& frame);
   FrameOutcome finish(FrameOutcome outcome) {
     last_outcome_ = outcome;
     return outcome;

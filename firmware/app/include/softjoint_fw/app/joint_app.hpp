@@ -46,6 +46,34 @@ namespace softjoint::fw::app {
 // The real board's core clock (stm32f405 at 168 MHz): the measure of an MPC overrun on silicon.
 inline constexpr uint32_t kTargetCoreHz = 168000000u;
 
+// Where one inner tick's work went and what it did (work in work_per_count units, like tick_work_max). The
+// phases are consecutive, so they add up to the whole tick. AppStats keeps the kWorstTicks longest ticks of a run:
+// the worst case explained, not only measured.
+enum TickEvent : uint16_t {
+  kTickMpcArrived = 1u << 0,    // a finished solve was taken from the mailbox
+  kTickMpcApplied = 1u << 1,    // the controller applied an MPC result
+  kTickMpcRequested = 1u << 2,  // an MPC step was posted
+  kTickHeartbeat = 1u << 3,     // a heartbeat was queued
+  kTickTelemetry = 1u << 4,     // a telemetry pair was queued
+  kTickStateChange = 1u << 5,   // the joint's state or mode changed (a command or the supervisor)
+  kTickLockstep = 1u << 6,      // timed by a lockstep_tick frame
+};
+
+struct TickProfile {
+  uint32_t tick = 0;            // its index: 0 for the first tick of the run
+  uint32_t work = 0;            // the whole tick
+  uint32_t plant_rx_work = 0;   // plant I/O frames decoded (drain_plant_frames)
+  uint32_t system_rx_work = 0;  // the mailbox taken, the system-bus frames handled and answered
+  uint32_t control_work = 0;    // inputs, JointNode::tick_split (the controller's tick, heartbeat, telemetry)
+  uint32_t tx_work = 0;         // the MPC request posted, the frames sent, the watchdog kicked
+  uint8_t plant_frames = 0;
+  uint8_t system_frames = 0;
+  uint8_t frames_sent = 0;      // system-bus and plant frames handed to the port
+  uint16_t events = 0;          // TickEvent bits
+};
+
+inline constexpr int kWorstTicks = 4;
+
 struct AppStats {
   uint32_t ticks = 0;
   uint32_t lockstep_ticks = 0;       // ticks timed by a lockstep_tick frame
@@ -63,6 +91,7 @@ struct AppStats {
   uint32_t params_restored = 0;      // stored parameters applied at boot
   uint32_t tick_work_max = 0;        // work of the longest inner tick (work_per_count units)
   uint64_t tick_work_total = 0;
+  TickProfile worst_ticks[kWorstTicks];  // the longest ticks, longest first (work 0: not yet filled)
   WorkStats mpc_work;                // work per MPC solve
 };
 
@@ -92,10 +121,13 @@ class JointApp {
 
  private:
   uint32_t work_since(uint32_t counter0);
-  void drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us);
-  void drain_system_frames(uint64_t now_us);
-  void send_frames(const joint::TickOutputs& out);
-  void send_system_frames();
+  // Both return the frames taken from the port.
+  uint32_t drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us);
+  uint32_t drain_system_frames(uint64_t now_us, uint32_t* sent);
+  // Returns the frames handed to the port.
+  uint32_t send_frames(const joint::TickOutputs& out);
+  uint32_t send_system_frames();
+  void keep_if_worst(const TickProfile& profile);
   void note_param_set(const protocol::CanFrame& frame, uint32_t refused_before);
 
   BoardPort* port_;
