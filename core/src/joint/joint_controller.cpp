@@ -34,12 +34,15 @@ constexpr uint16_t kMonitorFaults = kFaultPressureResponse | kFaultLeak | kFault
 float JointController::pressure_loop(int i, float dt_s) {
   const float measured = sensors_.pressure_kPa[i];
   const float desired = runner_.desired_kPa[i];
-  const double limit = config_.mpc_limits.pressure_max_kPa;
-  if (static_cast<double>(measured) < limit) return pid_[i].step(desired, measured, dt_s);
+  // measured < fill_below_kPa_ is exactly double(measured) < P_max (configure() says why). Everything here is
+  // float: the Cortex-M4F emulates double, and the division below cost about 450 instructions a bladder at the
+  // limit, which made a tick at the limit (a hold at +-60 deg) the inner loop's longest.
+  if (measured < fill_below_kPa_) return pid_[i].step(desired, measured, dt_s);
   const float command = pid_[i].step_without_filling(desired, measured, dt_s);
-  const double span = static_cast<double>(config_.supervisor.over_pressure_kPa) - limit;
-  if (!(span > 0.0)) return -1.0f;  // no margin left: vent
-  const float ceiling = static_cast<float>(-std::fmin(1.0, (static_cast<double>(measured) - limit) / span));
+  if (!(vent_per_kPa_ > 0.0f)) return -1.0f;  // no margin left: vent
+  // Open to vent in proportion to the excess, fully at the over-pressure trip (a NaN reading: fully).
+  const float share = (measured - fill_below_kPa_) * vent_per_kPa_;
+  const float ceiling = -(share < 1.0f ? share : 1.0f);
   return std::fmin(command, ceiling);
 }
 

@@ -10,6 +10,15 @@
 namespace softjoint::joint {
 namespace {
 
+// The smallest float f with double(f) >= v (+inf above the float range). For a float x, x < f exactly when
+// double(x) < v: the floats below f all convert below v, the others at or above it (and NaN is below neither).
+float float_at_or_above(double v) {
+  if (!(v <= static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::infinity();
+  float f = static_cast<float>(v);
+  if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
+  return f;
+}
+
 bool limits_within_firmware(const ControllerConfig& c) {
   const auto& l = c.mpc_limits;
   const double max_pressure_kPa = static_cast<double>(FirmwareLimits::kMaxPressure_kPa);
@@ -135,6 +144,9 @@ ConfigError JointController::configure(const ControllerConfig& c) {
     return ConfigError::kMpc;
   }
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);
+  fill_below_kPa_ = float_at_or_above(c.mpc_limits.pressure_max_kPa);
+  const double vent_span_kPa = static_cast<double>(c.supervisor.over_pressure_kPa) - c.mpc_limits.pressure_max_kPa;
+  vent_per_kPa_ = vent_span_kPa > 0.0 ? static_cast<float>(1.0 / vent_span_kPa) : 0.0f;
   inner_Ad_ = inner.Ad.cast<float>();
   inner_Bd_ = inner.Bd.cast<float>();
   for (auto& pid : pid_) pid.configure(c.pid);

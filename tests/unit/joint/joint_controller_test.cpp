@@ -300,6 +300,38 @@ TEST_F(JointControllerTest, NoFillingAtThePressureLimit) {
   EXPECT_GT(last_.valve_command[0], 0.0f);  // below the limit the loop is itself again
 }
 
+// The loop compares the float reading with a float threshold derived from the double P_max at configure():
+// the same verdict as the double comparison, to the last bit, for a P_max that is not a float.
+TEST_F(JointControllerTest, TheFillingLimitIsThePressureLimitToTheLastBit) {
+  const double limit_kPa = 100.1;  // between two floats
+  config_.mpc_limits.pressure_max_kPa = limit_kPa;
+  ASSERT_EQ(controller_.configure(config_), ConfigError::kOk);
+  float at_or_above = static_cast<float>(limit_kPa);
+  if (static_cast<double>(at_or_above) < limit_kPa) at_or_above = std::nextafter(at_or_above, 200.0f);
+  const float below = std::nextafter(at_or_above, 0.0f);
+  ASSERT_LT(static_cast<double>(below), limit_kPa);
+  ASSERT_GT(static_cast<double>(at_or_above), limit_kPa);
+  arm_into(ControlMode::kDirectPressure);
+  ASSERT_EQ(controller_.set_direct_pressures(below, below, now_us_), CommandStatus::kAccepted);
+  int tick_count = 0;
+  auto hold = [&](float reading0_kPa, int ticks, bool creeping = false) {
+    for (int k = 0; k < ticks; ++k) {
+      now_us_ += 1000;
+      TickInputs in = plant_.sense(now_us_);
+      const float creep = 0.02f * static_cast<float>(tick_count++);  // a bladder that answers its valve
+      in.pressure_kPa[0] = reading0_kPa + (creeping ? creep : 0.0f);
+      in.pressure_kPa[1] = 40.0f + creep;
+      tick(in);
+      ASSERT_EQ(controller_.status().state, JointState::kClosedLoop);
+    }
+  };
+  hold(below - 11.0f, 300, true);  // the integral fills hard
+  hold(below, 1);
+  EXPECT_GT(last_.valve_command[0], 0.0f) << "on the goal, a float below P_max: the integral still fills";
+  hold(at_or_above, 1);
+  EXPECT_LE(last_.valve_command[0], 0.0f) << "the next float, above P_max: no filling";
+}
+
 TEST_F(JointControllerTest, OverPressureVentsInTheSameTick) {
   arm_into(ControlMode::kDirectPressure);
   controller_.set_direct_pressures(50.0f, 50.0f, now_us_);

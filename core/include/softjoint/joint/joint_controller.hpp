@@ -234,6 +234,8 @@ class JointController {
   float accel_offset_rad_per_s2_ = 0.0f;  // the state-independent constant of the filter's model (alpha_1)
   float mpc_theta_offset_rad_ = 0.0f;  // the MPC's angle state is theta minus this (and minus d when offset-free)
   bool uses_disturbance_ = false;      // offset-free: the MPC takes the filter's d
+  float fill_below_kPa_ = 0.0f;        // a bladder below this may be filled: float(x) < it iff double(x) < P_max
+  float vent_per_kPa_ = 0.0f;          // above it: 1 / (over-pressure trip - P_max), 0 if there is no margin
 
   // The parts that run.
   JointStateMachine state_machine_;
