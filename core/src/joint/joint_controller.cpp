@@ -155,9 +155,11 @@ void JointController::on_mode_entry() {
   runner_.ticks_since_mpc = static_cast<uint32_t>(config_.mpc_period_ticks);  // solve in the first tick
 }
 
-MpcRequest JointController::make_mpc_request() {
+// Fills every field but the applied pressures beyond latency_ticks (which no solve reads): *r may be a slot that
+// holds the previous request (the firmware's mailbox, filled in place).
+void JointController::make_mpc_request(MpcRequest* out) {
   const Estimate e = estimate();
-  MpcRequest r;
+  MpcRequest& r = *out;
   r.sequence = ++runner_.sequence;
   r.epoch = runner_.epoch;
   r.mode = runner_.mode;
@@ -182,7 +184,6 @@ MpcRequest JointController::make_mpc_request() {
     r.applied_kPa[k][1] = applied_kPa_[slot][1];
     if (++slot == kMaxLatencyTicks) slot = 0;
   }
-  return r;
 }
 
 MpcResult JointController::solve_mpc_step(const MpcRequest& request) {
@@ -284,13 +285,16 @@ void JointController::choose_desired_pressures(const MpcResult* arrived, MpcRequ
       }
       if (++runner_.ticks_since_mpc >= static_cast<uint32_t>(config_.mpc_period_ticks)) {
         runner_.ticks_since_mpc = 0;
-        const MpcRequest q = make_mpc_request();
-        if (inline_solve) {
-          apply_mpc_result(solve_mpc_step(q));
-          out->mpc_ran = true;
-        } else if (request != nullptr) {
-          *request = q;
+        if (!inline_solve && request != nullptr) {
+          make_mpc_request(request);  // in place: no copy of its 220 bytes in the tick
           out->mpc_requested = true;
+        } else {
+          MpcRequest q;
+          make_mpc_request(&q);
+          if (inline_solve) {
+            apply_mpc_result(solve_mpc_step(q));
+            out->mpc_ran = true;
+          }
         }
       }
       break;

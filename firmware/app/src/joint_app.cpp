@@ -164,15 +164,19 @@ void JointApp::inner_tick() {
     in.imu = sensors.imu;
   }
 
-  joint::MpcRequest request;
-  const joint::TickOutputs out = schedule_ == MpcSchedule::kInline
-                                     ? node_.tick(in)
-                                     : node_.tick_split(in, arrived ? &result : nullptr, &request);
+  // A due request is written straight into the mailbox when it is idle (no 220-byte copies in the tick); when it
+  // is not, into a scratch request that is dropped: an overrun.
+  joint::MpcRequest* const slot = schedule_ == MpcSchedule::kSplit ? mailbox_.idle_slot() : nullptr;
+  const joint::TickOutputs out =
+      schedule_ == MpcSchedule::kInline
+          ? node_.tick(in)
+          : node_.tick_split(in, arrived ? &result : nullptr, slot != nullptr ? slot : &dropped_request_);
   const uint32_t c3 = port_->work_counter();
   last_outputs_ = out;
   if (out.mpc_ran) ++stats_.mpc_applied;
   if (out.mpc_requested && schedule_ == MpcSchedule::kSplit) {
-    if (mailbox_.post(request)) {
+    if (slot != nullptr) {
+      mailbox_.publish();
       ++stats_.mpc_requests;
       port_->request_mpc();
     } else {

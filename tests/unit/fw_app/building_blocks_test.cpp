@@ -107,6 +107,29 @@ TEST(MpcMailbox, GoesIdleRequestedSolvingDoneIdle) {
   EXPECT_FALSE(box.busy());
 }
 
+TEST(MpcMailbox, ARequestFilledInItsIdleSlotIsHandedOverByPublish) {
+  MpcMailbox box;
+  joint::MpcRequest* slot = box.idle_slot();
+  ASSERT_NE(slot, nullptr);
+  slot->sequence = 9;
+  slot->theta_rad = 0.25f;
+  joint::MpcRequest taken;
+  EXPECT_FALSE(box.begin(&taken));  // not handed over yet
+  box.publish();
+  EXPECT_EQ(box.state(), MpcMailbox::State::kRequested);
+  EXPECT_EQ(box.idle_slot(), nullptr);  // busy: the inner tick must not write it
+  ASSERT_TRUE(box.begin(&taken));
+  EXPECT_EQ(taken.sequence, 9u);
+  EXPECT_EQ(taken.theta_rad, 0.25f);
+  EXPECT_EQ(box.idle_slot(), nullptr);  // solving
+  box.finish(joint::MpcResult{}, 1);
+  EXPECT_EQ(box.idle_slot(), nullptr);  // done, not yet taken
+  joint::MpcResult r;
+  uint32_t work = 0;
+  ASSERT_TRUE(box.take(&r, &work));
+  EXPECT_NE(box.idle_slot(), nullptr);
+}
+
 TEST(MpcMailbox, ResultsCrossThreadsWhole) {
   MpcMailbox box;
   std::atomic<bool> stop{false};

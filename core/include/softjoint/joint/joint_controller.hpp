@@ -217,7 +217,7 @@ class JointController {
   TickOutputs run_tick(const TickInputs& in, const MpcResult* arrived, MpcRequest* request, bool inline_solve);
   TickOutputs refuse_tick(const TickTime& time);
   void revalidate_setpoints(const ControllerConfig& c);
-  MpcRequest make_mpc_request();
+  void make_mpc_request(MpcRequest* request);
   void apply_mpc_result(const MpcResult& result);
   MpcResult solve_position_stiffness(const MpcRequest& request);
   MpcResult solve_baseline(const MpcRequest& request);

@@ -142,6 +142,7 @@ class JointApp {
   uint32_t mpc_period_work_ = 0;      // the MPC period at kTargetCoreHz, in work units (instructions)
   uint64_t last_tick_us_ = 0;
   bool has_ticked_ = false;
+  joint::MpcRequest dropped_request_;  // where a request due while the mailbox is busy goes (an overrun)
   protocol::CanFrame held_param_frame_;  // a parameter frame waiting for the MPC to go idle
   bool param_frame_held_ = false;
   volatile bool store_pending_ = false;  // set by the inner tick, served by background()

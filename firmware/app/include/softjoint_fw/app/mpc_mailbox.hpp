@@ -22,11 +22,18 @@ class MpcMailbox {
   // Inner tick: posts a request. False (nothing changed) while the previous one is not yet taken back: an MPC
   // overrun.
   bool post(const joint::MpcRequest& request) {
-    if (state_.load(std::memory_order_acquire) != static_cast<uint32_t>(State::kIdle)) return false;
-    request_ = request;
-    state_.store(static_cast<uint32_t>(State::kRequested), std::memory_order_release);
+    joint::MpcRequest* slot = idle_slot();
+    if (slot == nullptr) return false;
+    *slot = request;
+    publish();
     return true;
   }
+  // Inner tick, the same in place: the request slot while the mailbox is idle (nullptr otherwise), to be filled
+  // and then handed over by publish(). The MPC context reads the slot only after publish().
+  joint::MpcRequest* idle_slot() {
+    return state_.load(std::memory_order_acquire) == static_cast<uint32_t>(State::kIdle) ? &request_ : nullptr;
+  }
+  void publish() { state_.store(static_cast<uint32_t>(State::kRequested), std::memory_order_release); }
   // Inner tick: takes a finished result (and the work it cost). False when none is done.
   bool take(joint::MpcResult* result, uint32_t* work) {
     if (state_.load(std::memory_order_acquire) != static_cast<uint32_t>(State::kDone)) return false;
