@@ -24,8 +24,11 @@ Since arming starts from a hold of the current angle (protocol 1.1; before, the 
 setpoint) the same run measured 3.72 deg, 60.2 ms, 12.6 points (and the old limits, 60 ms and 12, failed by a
 hair): rise and overshoot limits now ~1.15x that; with the hold disabled the run was back inside the old ones.
 
-Writes DIR/pil_summary.json: the firmware's statistics (instruction counts, stack), the three runs' metrics and
-the differences. Exit 0 when all checks pass.
+Also checked: the firmware's counters of overruns and lost frames are 0, and its longest inner tick takes at most
+TICK_BUDGET_INSTRUCTIONS (10 000) instructions and is the first of the worst ticks it reports.
+
+Writes DIR/pil_summary.json: the firmware's statistics (instruction counts, stack, the worst ticks), the three
+runs' metrics and the differences. Exit 0 when all checks pass.
 """
 import argparse
 import json
@@ -37,6 +40,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import qemu_board  # noqa: E402
 
+# The inner tick's budget on the M4F (issue 11): at most this many instructions in the worst tick of the run.
+TICK_BUDGET_INSTRUCTIONS = 10000
 SPLIT_THETA_DEG = 4.0
 SPLIT_RISE_S = 0.070
 SPLIT_OVERSHOOT_PCT = 14.0
@@ -192,6 +197,11 @@ def main():
                     "slcan_rx_dropped", "tx_dropped"):
             if stats.get(key, 0) != 0:
                 failures.append(f"firmware {key} = {stats[key]}")
+        if stats.get("tick_instructions_max", 0) > TICK_BUDGET_INSTRUCTIONS:
+            failures.append(f"firmware tick_instructions_max {stats['tick_instructions_max']:.0f} > "
+                            f"{TICK_BUDGET_INSTRUCTIONS}")
+        if stats.get("worst_tick_0_instructions") != stats.get("tick_instructions_max"):
+            failures.append("the firmware's longest tick (worst_tick_0) is not its tick_instructions_max")
     summary["failures"] = failures
     with open(os.path.join(a.out, "pil_summary.json"), "w") as f:
         json.dump(summary, f, indent=2)

@@ -12,6 +12,14 @@ Fields (sizes from the images' .size.json, made by cmake/SoftjointFirmware.cmake
                                 boot's and the running joint's separately (mps2_an386.statistics)
   tick_instructions_max         the longest inner tick of the PIL run, in instructions (qemu -icount shift=0:
                                 1 instruction = 1 ns; APB timer 1 counts in steps of 40 instructions)
+  tick_instructions_mean        the mean inner tick of the run
+  tick_worst                    the run's longest ticks, longest first (fw::app::TickProfile, joint_app.hpp): the
+                                tick's index, its instructions, those of its phases (plant_rx: the plant frames
+                                decoded; system_rx: the mailbox taken, the system-bus frames handled and answered;
+                                control: the controller's tick with the heartbeat and telemetry queued; tx: the MPC
+                                request handed over, the frames sent, the watchdog), the frames taken and sent, and
+                                its events (MPC result arrived / applied / requested, heartbeat, telemetry, state
+                                change, lockstep)
   mpc_instructions_median, _max the MPC solves of the PIL run (median from a log histogram, within 3.1 %;
                                 max exact to 40 instructions)
   mpc_budget_exhausted          solves of the PIL run that ran out of their work budget (best feasible plan used)
@@ -29,6 +37,26 @@ import os
 def size_json(images, name):
     path = os.path.join(images, f"{name}.size.json")
     return json.load(open(path)) if os.path.exists(path) else None
+
+
+# fw::app::TickEvent bits (firmware/app/include/softjoint_fw/app/joint_app.hpp), in their order.
+TICK_EVENTS = ("mpc_arrived", "mpc_applied", "mpc_requested", "heartbeat", "telemetry", "state_change", "lockstep")
+TICK_FIELDS = ("index", "instructions", "plant_rx", "system_rx", "control", "tx", "plant_frames", "system_frames",
+               "frames_sent")
+
+
+def worst_ticks(fw):
+    """The board's worst_tick_<rank>_<field> statistics as a list, longest first (filled ranks only)."""
+    ticks = []
+    rank = 0
+    while f"worst_tick_{rank}_instructions" in fw:
+        t = {field: int(fw.get(f"worst_tick_{rank}_{field}", 0)) for field in TICK_FIELDS}
+        bits = int(fw.get(f"worst_tick_{rank}_events", 0))
+        t["events"] = [name for i, name in enumerate(TICK_EVENTS) if bits & (1 << i)]
+        if t["instructions"] > 0:
+            ticks.append(t)
+        rank += 1
+    return ticks
 
 
 def max_or_none(*values):
@@ -58,6 +86,8 @@ def main():
         "stack_bytes": max_or_none(stat("stack_high_water_boot_bytes"), stat("stack_high_water_run_bytes"),
                                    stat("stack_high_water_bytes")),
         "tick_instructions_max": stat("tick_instructions_max"),
+        "tick_instructions_mean": fw.get("tick_instructions_mean"),
+        "tick_worst": worst_ticks(fw),
         "mpc_instructions_median": stat("mpc_instructions_median"),
         "mpc_instructions_max": stat("mpc_instructions_max"),
         "mpc_budget_exhausted": stat("mpc_budget_exhausted"),
@@ -79,6 +109,7 @@ def main():
     with open(a.out, "w") as f:
         json.dump(out, f, indent=2)
     print(json.dumps({k: out[k] for k in ("flash_bytes", "ram_bytes", "stack_bytes", "tick_instructions_max",
+                                          "tick_instructions_mean",
                                           "mpc_instructions_median", "mpc_instructions_max",
                                           "mpc_budget_exhausted", "mpc_over_budget", "mpc_overruns",
                                           "mpc_overruns_168MHz", "pil_passed")},
