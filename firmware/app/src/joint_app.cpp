@@ -124,7 +124,6 @@ void JointApp::keep_if_worst(const TickProfile& profile) {
   w[i] = profile;
 }
 
-
 void JointApp::inner_tick() {
   const uint32_t c0 = port_->work_counter();
   TickProfile profile;
