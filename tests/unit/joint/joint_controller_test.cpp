@@ -305,6 +305,9 @@ TEST_F(JointControllerTest, NoFillingAtThePressureLimit) {
 TEST_F(JointControllerTest, TheFillingLimitIsThePressureLimitToTheLastBit) {
   const double limit_kPa = 100.1;  // between two floats
   config_.mpc_limits.pressure_max_kPa = limit_kPa;
+  // The readings below jump by kPa in one tick; the shipped derivative on the measurement would answer that jump
+  // (a vent command) and hide what this test looks at, the integral's filling at the limit.
+  config_.pid.kd_s_per_kPa = 0.0f;
   ASSERT_EQ(controller_.configure(config_), ConfigError::kOk);
   float at_or_above = static_cast<float>(limit_kPa);
   if (static_cast<double>(at_or_above) < limit_kPa) at_or_above = std::nextafter(at_or_above, 200.0f);
