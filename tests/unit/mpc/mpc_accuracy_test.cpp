@@ -102,14 +102,14 @@ TEST(MpcAccuracy, MatchesTheExactSolverOn500RandomInstancesInFloatAndDouble) {
   EXPECT_LE(f.worst_solved, 1e-3);
   EXPECT_EQ(f.capped, 0);
   EXPECT_LE(f.worst_violation, 1e-4);
-  // float32 throughout (the firmware's solver) meets the median, and 1e-3 on 95 % of the instances; cold starts
-  // whose unconstrained optimum lies hundreds of box widths away lose digits in the dual steps: measured, worst
-  // solved 2e-2 and 9 to 13 of 494 unsolved (cap or numerical trouble, inputs still feasible; the count moves
-  // with the order of float operations in the primal update). Bounded, not hidden.
+  // float32 throughout (the firmware's solver): the same targets. Cold starts whose unconstrained optimum lies
+  // hundreds of box widths away used to lose digits in the dual steps (9 to 13 of 494 unsolved, worst 4.35);
+  // the drift checks and re-solves of the set (resolve_set) bring every one here to convergence (measured: 0 of
+  // 492, worst 2.5e-4). One instance of benchmarks/mpc_report's set still cycles to the cap within 1e-4 of the
+  // optimum (mpc_float32_instances_test.cpp): one is allowed.
   EXPECT_LE(median(f32.gaps), 1e-4);
-  EXPECT_LE(f32.gaps[f32.gaps.size() * 95 / 100], 1e-3);
-  EXPECT_LE(f32.worst_solved, 5e-2);
-  EXPECT_LE(f32.capped, kInstances * 3 / 100);
+  EXPECT_LE(f32.gaps.back(), 1e-3);
+  EXPECT_LE(f32.capped, 1);
   EXPECT_LE(f32.worst_violation, 1e-4);
   EXPECT_LE(median(d.gaps), 1e-6);
   EXPECT_LE(d.worst_solved, 1e-6);

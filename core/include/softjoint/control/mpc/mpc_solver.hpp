@@ -72,6 +72,10 @@ constexpr double default_tolerance() {
 inline constexpr int kRefinementPasses = 2;  // at most, per refinement (see refine())
 inline constexpr double kRefineAgain = 1.0;    // second pass when the first one's decrement exceeds this x cost
 inline constexpr int kRefineEverySteps = 10;
+inline constexpr double kSoftTolerance = 0.1;  // x tolerance, for the angle rows (see row_tolerance())
+inline constexpr int kOnBoundsPasses = 5;       // at most, for a final set (RefineStop::kOnBounds)
+inline constexpr double kOnBoundsFraction = 0.1;  // x tolerance: the final set's rows are on their bounds
+inline constexpr double kDriftLimit = 10.0;   // x tolerance: an active row this far off its bound is re-solved
 template <typename Scalar>
 constexpr double default_dependent_pivot() {
   return sizeof(Scalar) >= sizeof(double) ? 1e-12 : 1e-6;
@@ -429,14 +433,19 @@ class MpcSolverCore {
   // the empty set included) costs one pass. kOutOfBudget: the budget ended it (the next solve starts from there).
   // kOutOfBudgetRefined: the same, after at least one Newton step (the iterate solves a set: it is a plan).
   enum class SetResult { kRefined, kTrouble, kOutOfBudget, kOutOfBudgetRefined };
-  SetResult solve_equality_set() {
+  // exact: the passes of a final set (RefineStop::kOnBounds), for a re-solve of a drifted set.
+  SetResult solve_equality_set(bool exact) {
     multiply_a(u_, &a_);
     if (!afford(work_refactor(n_active_) + work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
     charge(work_refactor(n_active_));
     refactor();
     for (int guard = 0; guard <= kRows; ++guard) {
       if (!afford(work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
-      refine(refine_passes_affordable(), true);
+      if (exact) {
+        refine(kOnBoundsPasses, RefineStop::kOnBounds);
+      } else {
+        refine(refine_passes_affordable(), RefineStop::kAdaptive);
+      }
       if (!a_.allFinite()) return SetResult::kTrouble;
       bool changed = false;
       while (n_active_ > 0) {
@@ -527,12 +536,20 @@ class MpcSolverCore {
   // outside the box (the unconstrained optimum asks for thousands of kPa), so in float32 an iterate carries an
   // error of 1e-7 |u_free|, about 1e-3 of the box, which a step on the residuals removes. The step itself is
   // accurate to about cond(H) eps (~1e-3) of its size, so its objective error is ~1e-6 of its decrement
-  // r' H^-1 r: with `adaptive` (the warm start's solve), a second pass follows only when that decrement exceeds
-  // kRefineAgain times the cost before the step (a settled sample's step is tiny); the final refinement after
-  // incremental dual steps always takes max_passes. Charges its own work; the caller has checked that
-  // max_passes fit.
-  void refine(int max_passes, bool adaptive) {
+  // r' H^-1 r: with kAdaptive (the warm start's solve), a second pass follows only when that decrement exceeds
+  // kRefineAgain times the cost before the step (a settled sample's step is tiny); a final set (kOnBounds) takes
+  // passes until its rows are on their bounds (each pass divides their distance by about 10 with a sound
+  // factor; one that does not halve it means the factor itself is off, which only a refactor repairs). Charges
+  // its own work; the caller has checked that the first pass fits, every further pass is checked here.
+  enum class RefineStop {
+    kAdaptive,   // the warm start's: a second pass only after a large decrement
+    kFixed,      // max_passes
+    kOnBounds,   // until the active rows are on their bounds, or a pass no longer halves their distance
+  };
+  void refine(int max_passes, RefineStop stop) {
+    Scalar drift = std::numeric_limits<Scalar>::max();
     for (int pass = 0; pass < max_passes; ++pass) {
+      if (pass > 0 && !afford(work_refine_pass(n_active_))) break;  // the caller paid for the first pass only
       charge(work_refine_pass(n_active_));
       const Scalar cost_before = simulate(u_, &residual_, nullptr);
       add_a_transpose(y_, &residual_);
@@ -553,7 +570,12 @@ class MpcSolverCore {
       const Scalar decrement = residual_.dot(step_);  // scaled cost units (before the multipliers' part)
       apply_dual_change(n_active_);
       multiply_a(u_, &a_);
-      if (adaptive && !(decrement > Scalar(kRefineAgain) * cost_before)) break;
+      if (stop == RefineStop::kAdaptive && !(decrement > Scalar(kRefineAgain) * cost_before)) break;
+      if (stop == RefineStop::kOnBounds) {
+        const Scalar now = set_drift();
+        if (!(now > Scalar(kOnBoundsFraction) * tolerance_) || !(now < Scalar(0.5) * drift)) break;
+        drift = now;
+      }
     }
   }
 
@@ -657,7 +679,7 @@ class MpcSolverCore {
       if (role == kRoleActive) continue;
       if (role == kRoleSaturated) {
         const Scalar inside = -signed_gap(i);
-        if (inside > tolerance_ && inside * stage_priority(i) > worst) {
+        if (inside > row_tolerance(i) && inside * stage_priority(i) > worst) {
           worst = inside * stage_priority(i);
           target.row = i;
           target.direction = -1;
@@ -666,7 +688,7 @@ class MpcSolverCore {
       }
       signed char side;
       const Scalar v = violation(i, &side);
-      if (v > tolerance_ && v * stage_priority(i) > worst) {
+      if (v > row_tolerance(i) && v * stage_priority(i) > worst) {
         worst = v * stage_priority(i);
         target.row = i;
         target.direction = 1;
@@ -676,6 +698,11 @@ class MpcSolverCore {
     // side_ of free rows is scratch: only the chosen target's side matters from here on.
     return target;
   }
+  // The violation a row may keep at the end. Angle rows are in rad, where a violation costs far more than in
+  // the pressure rows' scaled units: their multipliers run up to the penalty (hundreds, scaled) against O(1),
+  // and at the common tolerance (1e-4 rad) solves ended with angle rows just above their limits, 4e-3 above
+  // the optimum (measured on the random cold instances; at 1e-5 rad none is above 1e-3).
+  Scalar row_tolerance(int i) const { return is_soft(i) ? Scalar(kSoftTolerance) * tolerance_ : tolerance_; }
   static Scalar stage_priority(int i) {
     const int stage = i < kN ? i / kNu : (i < 2 * kN ? (i - kN) / kNu : i - 2 * kN);
     return Scalar(1) + Scalar(2) * Scalar(T - 1 - stage) / Scalar(T - 1);
@@ -763,58 +790,99 @@ class MpcSolverCore {
     return Target{};
   }
 
-  // A dependent hard row with nothing to drop would mean infeasible hard constraints, which cannot happen: the
-  // factor has lost accuracy over many in-place updates (seen in float32 on cold starts far from the box).
-  // Re-factor the set from scratch and refine; false when that does not fit in the budget.
-  bool recover(Target* target) {
-    if (!afford(work_refactor(n_active_) + work_refine(n_active_) + kWorkPick + work_refine(n_active_))) {
-      return false;
+  // The incremental updates of the factor and of the iterate drift in float32 on long solves (cold starts
+  // hundreds of box widths from the unconstrained optimum): an active row leaves its bound, a multiplier of the
+  // refined final set has the wrong sign, or a step has nothing to bound it (a dependent hard row with nothing
+  // to drop would mean infeasible hard constraints, which cannot happen). Left alone, the steps then cycle to
+  // the cap or the iterate breaks down (measured: 13 of 494 random cold instances). The set is solved again
+  // the way the warm start solves its shifted set (solve_equality_set: re-factored from scratch, refined,
+  // wrong-sign rows dropped, all charged); a target under way keeps its multiplier and continues.
+  enum class Recovery { kDone, kNoRoom, kTooMany, kOutOfBudget, kTrouble };
+  // steps: the dual steps so far; a set is not re-solved twice without a step in between.
+  Recovery resolve_set(Target* target, int steps) {
+    if (steps == resolved_at_step_) return Recovery::kTooMany;
+    if (!afford(work_refactor(n_active_) + work_refine_pass(n_active_))) return Recovery::kNoRoom;
+    resolved_at_step_ = steps;
+    const SetResult sr = solve_equality_set(true);
+    switch (sr) {
+      case SetResult::kRefined: break;
+      case SetResult::kTrouble: return Recovery::kTrouble;
+      case SetResult::kOutOfBudget:
+      case SetResult::kOutOfBudgetRefined: return Recovery::kOutOfBudget;
     }
-    charge(work_refactor(n_active_));
-    refactor();
-    refine(kRefinementPasses, false);
-    if (y_(target->row) == Scalar(0)) *target = Target{};  // not under way: look again with the refined primal
+    if (target->row >= 0 && y_(target->row) == Scalar(0)) *target = Target{};  // not under way: pick again
+    return Recovery::kDone;
+  }
+  // The largest distance of an active row from its bound (zero in exact arithmetic), the angle rows' scaled by
+  // their tighter tolerance so that every row compares with tolerance_.
+  Scalar set_drift() const {
+    Scalar drift = Scalar(0);
+    for (int r = 0; r < n_active_; ++r) {
+      const int i = active_[ix(r)];
+      drift = std::fmax(drift, std::fabs(signed_gap(i)) * (tolerance_ / row_tolerance(i)));
+    }
+    return drift;
+  }
+  // The refined final set solves the problem: its rows on their bounds, its multipliers of the right sign.
+  bool set_solved() const {
+    if (set_drift() > tolerance_) return false;
+    for (int r = 0; r < n_active_; ++r) {
+      const int i = active_[ix(r)];
+      const Scalar mu = Scalar(side_[ix(i)]) * y_(i);
+      if (mu < -tolerance_ || (is_soft(i) && mu > penalty_scaled_ + tolerance_)) return false;
+    }
     return true;
   }
 
   // Goldfarb-Idnani dual active-set steps on the box-constrained dual (multipliers >= 0, and <= the penalty on
   // the soft rows). Every full step raises the dual objective, partial steps only shrink the equality set, so
-  // the method cannot cycle; a saturated row that stops being violated is brought back by the same kind of
-  // step in the other direction. Before each step its worst-case work, plus the final refinement and the
-  // finish, must fit in the budget; a step that does not fit ends the solve (budget_exhausted_).
-  // refined: u, a and y come from a refinement of the current set (not from incremental steps).
+  // the method cannot cycle in exact arithmetic; a saturated row that stops being violated is brought back by
+  // the same kind of step in the other direction. Before each step its worst-case work, plus the final
+  // refinement and the finish, must fit in the budget; a step that does not fit ends the solve
+  // (budget_exhausted_). refined: u, a and y come from a refinement of the current set (not from incremental
+  // steps).
   SolveStatus iterate(bool refined) {
     int steps = 0;
     Target target;
-    bool recovering = false;  // the factor was rebuilt for the current step
     while (true) {
       if (target.row < 0) {
         charge(kWorkPick);
         target = pick_target();
         if (target.row < 0) {
           if (refined) {
+            if (set_solved()) break;
+            // The final set is not solved after all: solve it again from scratch and look again.
+            const Recovery r = resolve_set(&target, steps);
+            if (r == Recovery::kDone) continue;
+            if (r == Recovery::kTrouble) return SolveStatus::kNumericalTrouble;
+            if (r != Recovery::kTooMany) budget_exhausted_ = true;
             compute_residuals();
-            return SolveStatus::kSolved;
+            return SolveStatus::kIterationCap;
           }
           // The incremental updates drift (visibly in float): refine the final set and look again. Without
           // room for a pass the solve ends with the unrefined iterate (the better of it and the previous plan).
           if (!afford(work_refine_pass(n_active_))) {
             budget_exhausted_ = true;
-            break;
+            compute_residuals();
+            return SolveStatus::kIterationCap;
           }
-          refine(refine_passes_affordable(), false);
+          refine(kOnBoundsPasses, RefineStop::kOnBounds);
           if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
           refined = true;
           continue;
         }
       }
-      if (steps >= max_iterations_) break;
+      if (steps >= max_iterations_) {
+        compute_residuals();
+        return SolveStatus::kIterationCap;
+      }
       // The step and the pick after it must fit. No refinement is reserved: an iterate one step closer to the
       // optimum is a better plan than an unrefined iterate one step further away (an exhausted solve does not
       // refine: it finishes early).
       if (!afford(work_step(n_active_) + kWorkPick)) {
         budget_exhausted_ = true;
-        break;
+        compute_residuals();
+        return SolveStatus::kIterationCap;
       }
       charge(work_step(n_active_));
       ++steps;
@@ -822,28 +890,42 @@ class MpcSolverCore {
       solution_.iterations = steps;
       const Direction d = step_direction(target);
       const Step s = ratio_test(target, d);
-      if (!s.bounded) {
-        if (recovering) return SolveStatus::kNumericalTrouble;
-        if (!recover(&target)) {
-          budget_exhausted_ = true;
-          break;
+      if (s.bounded) {
+        take_step(target, s);
+        if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
+        target = update_active_set(target, d, s);
+        // Long solves (cold starts far from the box) drift; a refinement every few steps keeps the primal
+        // honest.
+        if (target.row < 0 && steps % kRefineEverySteps == 0 &&
+            afford(work_refine(n_active_) + kWorkPick + work_refine_pass(n_active_))) {
+          refine(kRefinementPasses, RefineStop::kFixed);
+          refined = true;
         }
-        recovering = true;
+        // Drift: refine the set (if it fits), and if that does not bring its rows back (the factor itself is
+        // off) solve it again from scratch, at most once every kRefineEverySteps steps; else go on stepping.
+        if (set_drift() <= Scalar(kDriftLimit) * tolerance_) continue;
+        if (afford(work_refine_pass(n_active_) + kWorkPick)) {
+          refine(kOnBoundsPasses, RefineStop::kOnBounds);
+          refined = true;
+          if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
+          if (set_drift() <= Scalar(kDriftLimit) * tolerance_) continue;
+        }
+        if (steps - resolved_at_step_ < kRefineEverySteps) continue;
+      }
+      const Recovery r = resolve_set(&target, steps);
+      if (r == Recovery::kDone) {
+        refined = true;
         continue;
       }
-      recovering = false;
-      take_step(target, s);
-      if (!a_.allFinite()) return SolveStatus::kNumericalTrouble;
-      target = update_active_set(target, d, s);
-      // Long solves (cold starts far from the box) drift; a refinement every few steps keeps the primal honest.
-      if (target.row < 0 && steps % kRefineEverySteps == 0 &&
-          afford(work_refine(n_active_) + kWorkPick + work_refine_pass(n_active_))) {
-        refine(kRefinementPasses, false);
-        refined = true;
-      }
+      if (r == Recovery::kTrouble) return SolveStatus::kNumericalTrouble;
+      if (s.bounded && r != Recovery::kOutOfBudget) continue;
+      if (r == Recovery::kTooMany) return SolveStatus::kNumericalTrouble;
+      budget_exhausted_ = true;
+      compute_residuals();
+      return SolveStatus::kIterationCap;
     }
     compute_residuals();
-    return SolveStatus::kIterationCap;
+    return SolveStatus::kSolved;
   }
 
   void compute_residuals() {
@@ -998,7 +1080,8 @@ class MpcSolverCore {
   static constexpr int kWorkColdStart = 16000;  // q by simulation and adjoint, H^-1 q, A u
   static constexpr int kWorkPlan = 7000;       // projection + simulation + cost of one plan
   static constexpr int kWorkTail = 2 * kWorkPlan + 4000;  // residuals; finish_early: two plans costed
-  static constexpr int work_step(int n) { return 6000 + min_int(1100 * n, 8000 + 400 * n) + 4 * n * n; }
+  // A step includes the drift check (set_drift, 10 n).
+  static constexpr int work_step(int n) { return 6000 + min_int(1100 * n, 8000 + 400 * n) + 4 * n * n + 10 * n; }
   static constexpr int work_refine_pass(int n) { return 20000 + min_int(1400 * n, 9000 + 500 * n) + 2 * n * n; }
   static constexpr int min_int(int a, int b) { return a < b ? a : b; }
   static constexpr int work_refine(int n) { return kRefinementPasses * work_refine_pass(n); }  // the most
@@ -1046,6 +1129,7 @@ class MpcSolverCore {
   std::array<signed char, kRows> side_{};   // +1: upper bound, -1: lower bound (of active/saturated rows)
   std::array<int, kN + 1> active_{};        // the equality rows E, in the order of the factor's rows (+1 scratch)
   int n_active_ = 0;
+  int resolved_at_step_ = -1;           // the dual step of this solve at which resolve_set() last ran
   int work_ = 0;                        // work units charged by this solve
   bool budget_exhausted_ = false;
   bool previous_plan_valid_ = false;    // solution_.inputs holds the previous solve's plan, same problem
@@ -1058,9 +1142,10 @@ class MpcSolverCore {
 
 // The solver as the controller uses it: inputs and outputs in Scalar, the active-set linear algebra in Work.
 // Work = double by default: W = A H^-1 A' is ill-conditioned (the Hessian's eigenvalues span 3e4) and in
-// float32 the dual active-set steps lose the 1e-3 objective accuracy on about half of the cold-started random
-// instances (measured in tests/unit/mpc). On the Cortex-M4F, where double is emulated, MpcSolver<float, T, float>
-// is the fast variant; its closed-loop tracking still matches the exact solver (see the benchmark JSON).
+// float32 the dual steps drift on long cold solves; the drift checks and re-solves of the set (resolve_set)
+// repair that at the price of extra work on those solves (measured in tests/unit/mpc: float32 within 1e-3 of
+// the optimum on every random instance). On the Cortex-M4F, where double is emulated,
+// MpcSolver<float, T, float> is the variant the controller and the firmware run.
 template <typename Scalar, int T = 20, typename Work = double>
 class MpcSolver {
  public:

@@ -21,6 +21,7 @@ const typename MpcSolverCore<Scalar, T>::Solution& MpcSolverCore<Scalar, T>::sol
   solution_.used_previous_plan = false;
   work_ = 0;
   budget_exhausted_ = false;
+  resolved_at_step_ = -kRefineEverySteps;
   const model::InputVector<Scalar> u_prev = effective_previous_input(previous_input);
   for (int k = 0; k < T; ++k) {
     reference_(0, k) = reference[ix(k)].theta_goal_rad;
@@ -41,7 +42,7 @@ const typename MpcSolverCore<Scalar, T>::Solution& MpcSolverCore<Scalar, T>::sol
   bool iterate_usable = true;
   if (has_warm_start_ && warm_start_enabled_) {
     shift_active_set();
-    const SetResult r = solve_equality_set();
+    const SetResult r = solve_equality_set(false);
     refined = r == SetResult::kRefined;
     out_of_budget = r == SetResult::kOutOfBudget || r == SetResult::kOutOfBudgetRefined;
     iterate_usable = r != SetResult::kOutOfBudget;
