@@ -435,7 +435,9 @@ class MpcSolverCore {
   enum class SetResult { kRefined, kTrouble, kOutOfBudget, kOutOfBudgetRefined };
   // exact: the passes of a final set (RefineStop::kOnBounds), for a re-solve of a drifted set.
   SetResult solve_equality_set(bool exact) {
-    multiply_a(u_, &a_);
+    // The Newton step needs a = A u on the set's rows only (every pass ends with the whole of A u; a solve that
+    // ends before the first pass does not use a): O(n) instead of the O(T^2) angle rows of multiply_a.
+    for (int r = 0; r < n_active_; ++r) a_(active_[ix(r)]) = row_dot(active_[ix(r)], u_);
     if (!afford(work_refactor(n_active_) + work_refine_pass(n_active_))) return SetResult::kOutOfBudget;
     charge(work_refactor(n_active_));
     refactor();
