@@ -17,11 +17,12 @@ if(CMAKE_CROSSCOMPILING)
   set_source_files_properties(src/control/mpc/mpc_solver_float20.cpp PROPERTIES COMPILE_OPTIONS -O2)
   # The inner tick (tick_inner) and the 2-state baseline MPC live here; kept at -O2 for the tick's budget, and
   # so are the parts of the 1 kHz path that live elsewhere: the joint filter's step, the PID loops and the
-  # supervisor and the plant monitor (at -Os the filter's 7 x 7 loops stay rolled calls into its helpers, and
-  # std::isfinite a library call).
+  # supervisor (at -Os the filter's 7 x 7 loops stay rolled calls into its helpers, and std::isfinite a library
+  # call). The plant monitor is built for size: at -O2 it is 500 B more of a flash budget with 400 B left, and the
+  # tick has the instructions to spare (steps_short PIL worst tick 8 880 with it at -Os).
   set_source_files_properties(src/joint/joint_controller.cpp src/estimation/joint_filter.cpp src/control/pid.cpp
                               src/joint/safety_supervisor.cpp src/joint/tick_clock.cpp src/joint/joint_node.cpp src/protocol/messages.cpp
                               src/protocol/slcan.cpp src/protocol/message_fields.cpp src/estimation/filter_common.cpp
-                              src/estimation/model_coupling.cpp src/joint/joint_state_machine.cpp src/joint/plant_monitor.cpp
+                              src/estimation/model_coupling.cpp src/joint/joint_state_machine.cpp
                               PROPERTIES COMPILE_OPTIONS -O2)
 endif()
