@@ -65,7 +65,7 @@ uint32_t JointApp::drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us
 uint32_t JointApp::drain_system_frames(uint64_t now_us, uint32_t* sent) {
   protocol::CanFrame f;
   uint32_t n = 0;
-  for (;; ++n) {
+  for (; n < kMaxSystemFramesPerTick; ++n) {
     if (param_frame_held_) {
       if (mailbox_.busy()) return n;  // keep the order: nothing overtakes the held parameter frame
       f = held_param_frame_;
@@ -85,6 +85,7 @@ uint32_t JointApp::drain_system_frames(uint64_t now_us, uint32_t* sent) {
     port_->system_frame_handled(f, outcome, now_us);
     *sent += send_system_frames();  // each command's answer at once: a burst would otherwise fill the node's ring
   }
+  return n;  // the rest wait in the port's ring, in order, for the next ticks
 }
 
 void JointApp::note_param_set(const protocol::CanFrame& f, uint32_t refused_before) {

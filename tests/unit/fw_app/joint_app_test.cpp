@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <deque>
@@ -544,6 +545,65 @@ TEST_F(JointAppTest, ThePortHearsTheVerdictOnEverySystemFrame) {
   ASSERT_EQ(port_.handled.size(), 2u);
   EXPECT_EQ(port_.handled[0].first.id, frame(arm).id);
   EXPECT_EQ(port_.handled[1].second, joint::FrameOutcome::kMalformed);
+}
+
+// A burst bigger than the bound: kMaxSystemFramesPerTick frames a tick, in the order they came, none lost while
+// the port's ring holds them.
+TEST_F(JointAppTest, ABurstOfSystemFramesIsHandledABoundedNumberPerTickInOrder) {
+  static_assert(kMaxSystemFramesPerTick >= 2, "an operator heartbeat and a command sent together act together");
+  boot();
+  at_rest();
+  tick();
+  constexpr int kBurst = 8;  // what the bus carries in one tick
+  for (int i = 0; i < kBurst; ++i) {
+    proto::ParamRequest get;
+    get.op = proto::ParamOp::kGet;
+    get.param_id = static_cast<uint16_t>(i);
+    port_.system_in.push_back(frame(get));
+  }
+  port_.handled.clear();
+  int ticks = 0;
+  while (!port_.system_in.empty() || ticks == 0) {
+    const std::size_t before = port_.handled.size();
+    tick();
+    ++ticks;
+    const std::size_t handled = port_.handled.size() - before;
+    const std::size_t expected = std::min<std::size_t>(kMaxSystemFramesPerTick, kBurst - before);
+    EXPECT_EQ(handled, expected) << "tick " << ticks;
+    ASSERT_LE(ticks, kBurst);
+  }
+  constexpr int kPerTick = static_cast<int>(kMaxSystemFramesPerTick);
+  EXPECT_EQ(ticks, (kBurst + kPerTick - 1) / kPerTick);
+  ASSERT_EQ(port_.handled.size(), static_cast<std::size_t>(kBurst));
+  for (int i = 0; i < kBurst; ++i) {
+    proto::ParamRequest got;
+    ASSERT_EQ(proto::decode(port_.handled[i].first, kNode, &got), proto::DecodeStatus::kOk);
+    EXPECT_EQ(got.param_id, i) << "frame " << i;
+  }
+  // Every request was answered, in order.
+  std::vector<uint16_t> answered;
+  for (const proto::CanFrame& f : port_.system_out) {
+    proto::ParamResponse r;
+    if (proto::decode(f, kNode, &r) == proto::DecodeStatus::kOk) answered.push_back(r.param_id);
+  }
+  ASSERT_EQ(answered.size(), static_cast<std::size_t>(kBurst));
+  for (int i = 0; i < kBurst; ++i) EXPECT_EQ(answered[i], i);
+}
+
+// An operator heartbeat and a command sent together take effect on the same tick.
+TEST_F(JointAppTest, AnOperatorHeartbeatAndACommandActOnTheSameTick) {
+  boot();
+  at_rest();
+  for (int i = 0; i < 20; ++i) tick();
+  port_.system_in.push_back(frame(proto::OperatorHeartbeat{}));
+  proto::ArmRequest arm;
+  arm.action = proto::ArmAction::kArm;
+  port_.system_in.push_back(frame(arm));
+  port_.handled.clear();
+  tick();
+  EXPECT_TRUE(port_.system_in.empty());
+  EXPECT_EQ(port_.handled.size(), 2u);
+  EXPECT_EQ(app_.node().controller().state_machine().state(), joint::JointState::kArmed);
 }
 
 }  // namespace
