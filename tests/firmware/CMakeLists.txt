@@ -7,6 +7,8 @@
 #   firmware_stm32f405_selfcheck_matches_host  the same on the stm32f405 image in QEMU netduinoplus2
 #   firmware_selfcheck_comparator       the comparator rejects perturbed output
 #   firmware_icount_counts_loops        the instruction counter against loops of known length
+#   firmware_tick_bound                 JointApp's inner tick with operator frames on its heaviest ticks and bursts
+#                                       of 8 a tick stays within 10 k M4F instructions (fw_tick_bound)
 #   firmware_fault_reports_and_exits    a HardFault is reported and ends the run with status 131
 find_program(SOFTJOINT_QEMU_ARM qemu-system-arm REQUIRED)
 find_program(SOFTJOINT_ARM_NM arm-none-eabi-nm REQUIRED)
@@ -48,6 +50,9 @@ add_test(NAME firmware_stm32f405_selfcheck_matches_host
 add_test(NAME firmware_selfcheck_comparator
          COMMAND ${SOFTJOINT_PYTHON_EXE} ${CMAKE_CURRENT_SOURCE_DIR}/compare_selfcheck.py
                  --self-test $<TARGET_FILE:softjoint_selfcheck_host>)
+add_test(NAME firmware_tick_bound
+         COMMAND ${SOFTJOINT_PYTHON_EXE} ${run_image} ${images}/fw_tick_bound.elf --timeout 120
+                 --expect-regex "tick_bound PASS")
 add_test(NAME firmware_icount_counts_loops
          COMMAND ${SOFTJOINT_PYTHON_EXE} ${run_image} ${images}/fw_icount_check.elf --timeout 60
                  --expect-regex "icount_check PASS")
@@ -58,5 +63,5 @@ set_tests_properties(
   firmware_no_heap.fw_selfcheck firmware_no_heap.fw_icount_check firmware_no_heap.fw_fault_check
   firmware_no_heap.fw_stm32f405_core firmware_no_heap.fw_stm32f405_selfcheck firmware_no_heap.softjoint_stm32f405
   firmware_no_heap_catches_malloc firmware_selfcheck_matches_host firmware_stm32f405_selfcheck_matches_host firmware_selfcheck_comparator
-  firmware_icount_counts_loops firmware_fault_reports_and_exits
+  firmware_icount_counts_loops firmware_fault_reports_and_exits firmware_tick_bound
   PROPERTIES LABELS firmware TIMEOUT 180)
