@@ -10,10 +10,13 @@
 namespace softjoint::joint {
 namespace {
 
-// The smallest float f with double(f) >= v (+inf above the float range). For a float x, x < f exactly when
-// double(x) < v: the floats below f all convert below v, the others at or above it (and NaN is below neither).
+// The smallest float f with double(f) >= v (+inf above the float range and for NaN, -max below it). For a
+// float x, x < f exactly when double(x) < v: the floats below f all convert below v, the others at or above it
+// (and NaN is below neither).
 float float_at_or_above(double v) {
-  if (!(v <= static_cast<double>(std::numeric_limits<float>::max()))) return std::numeric_limits<float>::infinity();
+  constexpr float kMax = std::numeric_limits<float>::max();
+  if (!(v <= static_cast<double>(kMax))) return std::numeric_limits<float>::infinity();
+  if (v < -static_cast<double>(kMax)) return -kMax;  // a cast there would be undefined
   float f = static_cast<float>(v);
   if (static_cast<double>(f) < v) f = std::nextafter(f, std::numeric_limits<float>::infinity());
   return f;
@@ -63,6 +66,17 @@ estimation::ModelAccelRow<float> filter_accel_row(const ControllerConfig& c) {
 }
 
 }  // namespace
+
+// Each float bound is the nearest one that keeps the double compare's verdict: lo the smallest float f with
+// double(f) >= lo, hi the largest with double(f) <= hi (-float_at_or_above(-hi)). Neither is ever the infinity
+// on its own side (at most +-max), so an infinite x falls outside as within() has it; a NaN limit gives an
+// empty range.
+JointController::FloatRange JointController::float_range(double lo, double hi) {
+  FloatRange r;
+  r.lo = float_at_or_above(lo);
+  r.hi = -float_at_or_above(-hi);
+  return r;
+}
 
 const char* to_string(ConfigError error) {
   switch (error) {
@@ -145,6 +159,10 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   }
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);
   fill_below_kPa_ = float_at_or_above(c.mpc_limits.pressure_max_kPa);
+  theta_goal_range_ = float_range(c.mpc_limits.theta_min_rad, c.mpc_limits.theta_max_rad);
+  stiffness_pressure_range_ =
+      float_range(c.stiffness_limits.stiffness_pressure_min_kPa, c.stiffness_limits.stiffness_pressure_max_kPa);
+  direct_pressure_range_ = float_range(c.mpc_limits.pressure_min_kPa, c.mpc_limits.pressure_max_kPa);
   const double vent_span_kPa = static_cast<double>(c.supervisor.over_pressure_kPa) - c.mpc_limits.pressure_max_kPa;
   vent_per_kPa_ = vent_span_kPa > 0.0 ? static_cast<float>(1.0 / vent_span_kPa) : 0.0f;
   inner_Ad_ = inner.Ad.cast<float>();
@@ -223,9 +241,7 @@ CommandStatus JointController::set_mode(uint8_t mode, uint64_t now_us) {
 }
 
 CommandStatus JointController::set_setpoint(float theta_goal_rad, float stiffness_pressure_kPa, uint64_t now_us) {
-  if (!within(theta_goal_rad, config_.mpc_limits.theta_min_rad, config_.mpc_limits.theta_max_rad) ||
-      !within(stiffness_pressure_kPa, config_.stiffness_limits.stiffness_pressure_min_kPa,
-              config_.stiffness_limits.stiffness_pressure_max_kPa)) {
+  if (!theta_goal_range_.contains(theta_goal_rad) || !stiffness_pressure_range_.contains(stiffness_pressure_kPa)) {
     return CommandStatus::kRefusedOutOfRange;
   }
   refs_.theta_goal_rad = theta_goal_rad;
@@ -246,9 +262,9 @@ CommandStatus JointController::set_setpoint_stiffness(float theta_goal_rad, floa
 }
 
 CommandStatus JointController::set_direct_pressures(float p_d0_kPa, float p_d1_kPa, uint64_t now_us) {
-  const double lo = config_.mpc_limits.pressure_min_kPa;
-  const double hi = config_.mpc_limits.pressure_max_kPa;
-  if (!within(p_d0_kPa, lo, hi) || !within(p_d1_kPa, lo, hi)) return CommandStatus::kRefusedOutOfRange;
+  if (!direct_pressure_range_.contains(p_d0_kPa) || !direct_pressure_range_.contains(p_d1_kPa)) {
+    return CommandStatus::kRefusedOutOfRange;
+  }
   refs_.direct_pressure_kPa[0] = p_d0_kPa;
   refs_.direct_pressure_kPa[1] = p_d1_kPa;
   last_command_us_ = now_us;

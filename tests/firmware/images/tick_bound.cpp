@@ -249,6 +249,9 @@ void probe_frame_costs(fw::Printer& out) {
     g_sink = g_sink + static_cast<uint32_t>(g_probe_node.on_system_frame(heartbeat, now_us));
     drain_probe_tx();
   }));
+  out.value("frame.set_setpoint", per_call([&] {
+    g_sink = g_sink + static_cast<uint32_t>(g_probe_controller.set_setpoint(0.5f, 68.95f, now_us));
+  }));
   proto::CommandAck ack;
   ack.command = proto::Setpoint::kCommand;
   out.value("frame.encode_ack", per_call([&] {

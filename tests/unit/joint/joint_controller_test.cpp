@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
+#include <vector>
 
 #include "linear_test_plant.hpp"
 
@@ -106,6 +109,77 @@ TEST_F(JointControllerTest, OutOfRangeSetpointsAreRefusedWithAReason) {
   EXPECT_EQ(controller_.set_setpoint(0.1f, 500.0f, now_us_), CommandStatus::kRefusedOutOfRange);
   EXPECT_EQ(controller_.set_direct_pressures(10.0f, -5.0f, now_us_), CommandStatus::kRefusedOutOfRange);
   EXPECT_EQ(controller_.status().theta_goal_rad, 0.0f);
+}
+
+// The command ranges are checked in float (no double emulation on the M4F) with the double limits' verdicts:
+// a float is accepted exactly when it is finite and lo <= double(it) <= hi. Swept over the floats next to every
+// limit (limits that no float represents, which a plain float cast would round to one side, and one that a
+// float does), the infinities, NaN and the float range's ends.
+TEST_F(JointControllerTest, CommandRangesInFloatDecideExactlyAsTheDoubleLimits) {
+  const auto reference = [](float x, double lo, double hi) {
+    return std::isfinite(x) && static_cast<double>(x) >= lo && static_cast<double>(x) <= hi;
+  };
+  const auto near = [](double bound) {
+    std::vector<float> xs;
+    float f = static_cast<float>(bound);
+    for (int i = 0; i < 3; ++i) f = std::nextafter(f, -INFINITY);
+    for (int i = 0; i < 7; ++i, f = std::nextafter(f, INFINITY)) xs.push_back(f);
+    return xs;
+  };
+  struct Limits {
+    double theta_min_rad, theta_max_rad, ps_min_kPa, ps_max_kPa, p_min_kPa, p_max_kPa;
+  };
+  const control::mpc::MpcLimits& shipped = config_.mpc_limits;
+  const Limits cases[] = {
+      {shipped.theta_min_rad, shipped.theta_max_rad, config_.stiffness_limits.stiffness_pressure_min_kPa,
+       config_.stiffness_limits.stiffness_pressure_max_kPa, shipped.pressure_min_kPa, shipped.pressure_max_kPa},
+      {-1.0471975511965976, 1.0471975511965976, 10.3, 100.7, 0.1, 120.3},  // +-60 deg
+      {-1.25, 0.75, 5.5, 64.0, 2.0, 96.0},                                  // float-exact limits
+  };
+  for (const Limits& l : cases) {
+    ControllerConfig c = config_;
+    c.mpc_limits.theta_min_rad = l.theta_min_rad;
+    c.mpc_limits.theta_max_rad = l.theta_max_rad;
+    c.stiffness_limits.stiffness_pressure_min_kPa = l.ps_min_kPa;
+    c.stiffness_limits.stiffness_pressure_max_kPa = l.ps_max_kPa;
+    c.mpc_limits.pressure_min_kPa = l.p_min_kPa;
+    c.mpc_limits.pressure_max_kPa = l.p_max_kPa;
+    auto owned = std::make_unique<JointController>();  // large (the MPC's matrices): not on the stack
+    JointController& controller = *owned;
+    ASSERT_EQ(controller.configure(c), ConfigError::kOk) << l.theta_max_rad;
+    std::vector<float> specials = {0.0f, -0.0f, INFINITY, -INFINITY, std::nanf(""),
+                                   std::numeric_limits<float>::max(), -std::numeric_limits<float>::max()};
+    const auto sweep = [&](double lo, double hi) {
+      std::vector<float> xs = specials;
+      for (double b : {lo, hi}) {
+        const std::vector<float> n = near(b);
+        xs.insert(xs.end(), n.begin(), n.end());
+      }
+      return xs;
+    };
+    const float theta_ok = static_cast<float>(0.5 * (l.theta_min_rad + l.theta_max_rad));
+    const float ps_ok = static_cast<float>(0.5 * (l.ps_min_kPa + l.ps_max_kPa));
+    const float p_ok = static_cast<float>(0.5 * (l.p_min_kPa + l.p_max_kPa));
+    int refused = 0, accepted = 0;
+    for (float x : sweep(l.theta_min_rad, l.theta_max_rad)) {
+      const bool want = reference(x, l.theta_min_rad, l.theta_max_rad);
+      EXPECT_EQ(controller.set_setpoint(x, ps_ok, now_us_) == CommandStatus::kAccepted, want) << "theta " << x;
+      (want ? accepted : refused) += 1;
+    }
+    for (float x : sweep(l.ps_min_kPa, l.ps_max_kPa)) {
+      const bool want = reference(x, l.ps_min_kPa, l.ps_max_kPa);
+      EXPECT_EQ(controller.set_setpoint(theta_ok, x, now_us_) == CommandStatus::kAccepted, want) << "P_S " << x;
+      (want ? accepted : refused) += 1;
+    }
+    for (float x : sweep(l.p_min_kPa, l.p_max_kPa)) {
+      const bool want = reference(x, l.p_min_kPa, l.p_max_kPa);
+      EXPECT_EQ(controller.set_direct_pressures(x, p_ok, now_us_) == CommandStatus::kAccepted, want) << "P0 " << x;
+      EXPECT_EQ(controller.set_direct_pressures(p_ok, x, now_us_) == CommandStatus::kAccepted, want) << "P1 " << x;
+      (want ? accepted : refused) += 1;
+    }
+    EXPECT_GT(accepted, 10);  // the sweep straddles every limit
+    EXPECT_GT(refused, 10);
+  }
 }
 
 // A setpoint accepted while idle is not executed by a later arm: arming starts from a hold of where the joint is.

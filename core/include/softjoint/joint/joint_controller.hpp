@@ -225,9 +225,25 @@ class JointController {
   uint16_t still_active_faults() const;
   float pressure_loop(int i, float dt_s);  // the valve command of bladder i (no filling at the pressure limit)
 
+  // A range of doubles as the floats inside it: for a float x, contains(x) exactly when x is finite and
+  // lo <= double(x) <= hi. The operator's commands are judged so, in float (the bus's type), without the M4F's
+  // emulated double conversions and compares (about 230 instructions a setpoint).
+  struct FloatRange {
+    float lo = 0.0f;  // the smallest float at or above the double lower limit
+    float hi = 0.0f;  // the largest float at or below the double upper limit
+    bool contains(float x) const { return x >= lo && x <= hi; }
+  };
+  static FloatRange float_range(double lo, double hi);
+
   // Configuration and what configure() derived from it.
   ControllerConfig config_;
   bool configured_ = false;
+  // The command ranges of config_ (set_setpoint, set_direct_pressures).
+  FloatRange theta_goal_range_ = float_range(config_.mpc_limits.theta_min_rad, config_.mpc_limits.theta_max_rad);
+  FloatRange stiffness_pressure_range_ = float_range(config_.stiffness_limits.stiffness_pressure_min_kPa,
+                                                     config_.stiffness_limits.stiffness_pressure_max_kPa);
+  FloatRange direct_pressure_range_ = float_range(config_.mpc_limits.pressure_min_kPa,
+                                                  config_.mpc_limits.pressure_max_kPa);
   control::StiffnessTargetParams<float> stiffness_;
   estimation::JointFilterParams<float> filter_params_;
   estimation::ModelAccelRow<float> accel_row_;
