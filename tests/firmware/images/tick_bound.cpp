@@ -7,8 +7,10 @@
 //            joint's heartbeat, a telemetry pair and an MPC request fall together)
 //   burst    8 frames before every tick (what the bus carries in 1 ms) into a 32-frame receive ring that drops
 //            when full: JointApp handles kMaxSystemFramesPerTick of them a tick
-// and prints, per phase, the worst and mean tick (JointApp's own measure, AppStats) as "<label> <value>", then
-// the per-call cost of the pieces of an operator frame. Ends with "tick_bound PASS" when every phase's worst tick
+// and prints, per phase, the worst and mean tick (JointApp's own measure, AppStats) and the events of the worst
+// (TickEvent bits: 92 = MPC requested + heartbeat + telemetry + lockstep) as "<label> <value>", then the
+// per-call cost of an operator frame and its pieces (frame.*: decode, JointNode::on_system_frame with the answer
+// taken off the node's queue, JointController::set_setpoint, the ack's encode; telemetry.encode_state). Ends with "tick_bound PASS" when every phase's worst tick
 // is within kTickBudget and nothing was lost that the ring held, "tick_bound FAIL" otherwise.
 // Run: /usr/bin/python3 tools/qemu/run_image.py build/firmware/images/fw_tick_bound.elf
 #include <cstdint>

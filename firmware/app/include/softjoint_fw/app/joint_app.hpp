@@ -3,9 +3,9 @@
 // host controller node runs) on a BoardPort, split into the board's execution contexts.
 //
 //   inner_tick()  -- the 1 kHz tick, high priority (board: SysTick or a timer interrupt). In order: the plant I/O
-//                    frames (simulated boards), a finished MPC result from the mailbox, the system-bus frames (at most
-//                    kMaxSystemFramesPerTick)
-//                    (commands take effect at this tick's time), the board's sensors, JointController::tick_inner()
+//                    frames (simulated boards), a finished MPC result from the mailbox, the system-bus frames
+//                    (at most kMaxSystemFramesPerTick; commands take effect at this tick's time), the board's
+//                    sensors, JointController::tick_inner()
 //                    (Kalman filter, supervisor, state machine, PID loops; it applies the MPC result), the valves,
 //                    the outgoing frames, the watchdog. A due MPC step is posted to the mailbox and the MPC context
 //                    is requested.
@@ -79,10 +79,12 @@ inline constexpr int kWorstTicks = 4;
 
 // At most this many system-bus frames are handled per inner tick (a held parameter frame counts as one); the rest
 // wait in the port's receive ring, in order, for the next ticks (a full ring counts what it drops). This bounds the
-// tick by design: an operator frame costs about 400 M4F instructions (decode, checks, the answer), and the bus can
-// carry 8 a tick, which on the heaviest tick (heartbeat + telemetry + MPC request, every 300 ms) would overrun it.
-// 2, so that an operator's heartbeat and a command sent together take effect together: every built-in scenario
-// puts at most 2 frames on one tick, so a lockstep bus run stays bit-identical to the in-process run.
+// tick by design: an operator frame costs 300 (heartbeat) to 640 (setpoint and its ack) M4F instructions, and the
+// bus can carry 8 a tick, which on the heaviest tick (heartbeat + telemetry + MPC request, every 300 ms) would
+// overrun it. 2, so that an operator's heartbeat and a command sent together take effect together (every
+// built-in scenario puts at most 2 frames on one tick, so a lockstep bus run stays bit-identical to the
+// in-process run); with 2 on the heaviest tick it stays within 10 k instructions (tests/firmware/images/
+// tick_bound.cpp, firmware_tick_bound).
 inline constexpr uint32_t kMaxSystemFramesPerTick = 2;
 
 struct AppStats {
