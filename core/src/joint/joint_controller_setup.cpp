@@ -38,10 +38,6 @@ float clamped(float value, double lo, double hi) {
   return value > h ? h : value;
 }
 
-bool within(float value, double lo, double hi) {
-  return std::isfinite(value) && static_cast<double>(value) >= lo && static_cast<double>(value) <= hi;
-}
-
 // value clamped into [lo, hi] (lo <= hi) as the float nearest it that lies inside (a plain cast may round out).
 float float_within(double value, double lo, double hi) {
   const double v = value < lo ? lo : (value > hi ? hi : value);
@@ -69,12 +65,21 @@ estimation::ModelAccelRow<float> filter_accel_row(const ControllerConfig& c) {
 
 // Each float bound is the nearest one that keeps the double compare's verdict: lo the smallest float f with
 // double(f) >= lo, hi the largest with double(f) <= hi (-float_at_or_above(-hi)). Neither is ever the infinity
-// on its own side (at most +-max), so an infinite x falls outside as within() has it; a NaN limit gives an
+// on its own side (at most +-max), so an infinite x falls outside, as the double compare has it; a NaN limit gives an
 // empty range.
 JointController::FloatRange JointController::float_range(double lo, double hi) {
   FloatRange r;
   r.lo = float_at_or_above(lo);
   r.hi = -float_at_or_above(-hi);
+  return r;
+}
+
+JointController::CommandRanges JointController::CommandRanges::from(const ControllerConfig& c) {
+  CommandRanges r;
+  r.theta_goal = float_range(c.mpc_limits.theta_min_rad, c.mpc_limits.theta_max_rad);
+  r.stiffness_pressure =
+      float_range(c.stiffness_limits.stiffness_pressure_min_kPa, c.stiffness_limits.stiffness_pressure_max_kPa);
+  r.direct_pressure = float_range(c.mpc_limits.pressure_min_kPa, c.mpc_limits.pressure_max_kPa);
   return r;
 }
 
@@ -159,10 +164,7 @@ ConfigError JointController::configure(const ControllerConfig& c) {
   }
   mpc_theta_offset_rad_ = static_cast<float>(theta_offset_rad);
   fill_below_kPa_ = float_at_or_above(c.mpc_limits.pressure_max_kPa);
-  theta_goal_range_ = float_range(c.mpc_limits.theta_min_rad, c.mpc_limits.theta_max_rad);
-  stiffness_pressure_range_ =
-      float_range(c.stiffness_limits.stiffness_pressure_min_kPa, c.stiffness_limits.stiffness_pressure_max_kPa);
-  direct_pressure_range_ = float_range(c.mpc_limits.pressure_min_kPa, c.mpc_limits.pressure_max_kPa);
+  ranges_ = CommandRanges::from(c);
   const double vent_span_kPa = static_cast<double>(c.supervisor.over_pressure_kPa) - c.mpc_limits.pressure_max_kPa;
   vent_per_kPa_ = vent_span_kPa > 0.0 ? static_cast<float>(1.0 / vent_span_kPa) : 0.0f;
   inner_Ad_ = inner.Ad.cast<float>();
@@ -185,17 +187,18 @@ ConfigError JointController::configure(const ControllerConfig& c) {
 }
 
 void JointController::revalidate_setpoints(const ControllerConfig& c) {
+  // ranges_ holds c's ranges already (configure() sets it first).
   const control::StiffnessLimits& s = c.stiffness_limits;
-  if (!within(refs_.stiffness_pressure_kPa, s.stiffness_pressure_min_kPa, s.stiffness_pressure_max_kPa)) {
+  if (!ranges_.stiffness_pressure.contains(refs_.stiffness_pressure_kPa)) {
     refs_.stiffness_pressure_kPa = float_within(s.stiffness_pressure_min_kPa, s.stiffness_pressure_min_kPa,
                                            s.stiffness_pressure_max_kPa);
   }
   const control::mpc::MpcLimits& l = c.mpc_limits;
-  if (!within(refs_.theta_goal_rad, l.theta_min_rad, l.theta_max_rad)) {
+  if (!ranges_.theta_goal.contains(refs_.theta_goal_rad)) {
     refs_.theta_goal_rad = float_within(0.0, l.theta_min_rad, l.theta_max_rad);
   }
   for (int i = 0; i < 2; ++i) {
-    if (!within(refs_.direct_pressure_kPa[i], l.pressure_min_kPa, l.pressure_max_kPa)) {
+    if (!ranges_.direct_pressure.contains(refs_.direct_pressure_kPa[i])) {
       refs_.direct_pressure_kPa[i] = float_within(l.pressure_min_kPa, l.pressure_min_kPa, l.pressure_max_kPa);
     }
     runner_.safe_desired_kPa[i] =
@@ -241,7 +244,7 @@ CommandStatus JointController::set_mode(uint8_t mode, uint64_t now_us) {
 }
 
 CommandStatus JointController::set_setpoint(float theta_goal_rad, float stiffness_pressure_kPa, uint64_t now_us) {
-  if (!theta_goal_range_.contains(theta_goal_rad) || !stiffness_pressure_range_.contains(stiffness_pressure_kPa)) {
+  if (!ranges_.theta_goal.contains(theta_goal_rad) || !ranges_.stiffness_pressure.contains(stiffness_pressure_kPa)) {
     return CommandStatus::kRefusedOutOfRange;
   }
   refs_.theta_goal_rad = theta_goal_rad;
@@ -262,7 +265,7 @@ CommandStatus JointController::set_setpoint_stiffness(float theta_goal_rad, floa
 }
 
 CommandStatus JointController::set_direct_pressures(float p_d0_kPa, float p_d1_kPa, uint64_t now_us) {
-  if (!direct_pressure_range_.contains(p_d0_kPa) || !direct_pressure_range_.contains(p_d1_kPa)) {
+  if (!ranges_.direct_pressure.contains(p_d0_kPa) || !ranges_.direct_pressure.contains(p_d1_kPa)) {
     return CommandStatus::kRefusedOutOfRange;
   }
   refs_.direct_pressure_kPa[0] = p_d0_kPa;

@@ -234,16 +234,17 @@ class JointController {
     bool contains(float x) const { return x >= lo && x <= hi; }
   };
   static FloatRange float_range(double lo, double hi);
+  // The ranges a command and a stored setpoint must lie in, from one configuration (set_setpoint,
+  // set_direct_pressures, revalidate_setpoints).
+  struct CommandRanges {
+    FloatRange theta_goal, stiffness_pressure, direct_pressure;
+    static CommandRanges from(const ControllerConfig& c);
+  };
 
   // Configuration and what configure() derived from it.
   ControllerConfig config_;
   bool configured_ = false;
-  // The command ranges of config_ (set_setpoint, set_direct_pressures).
-  FloatRange theta_goal_range_ = float_range(config_.mpc_limits.theta_min_rad, config_.mpc_limits.theta_max_rad);
-  FloatRange stiffness_pressure_range_ = float_range(config_.stiffness_limits.stiffness_pressure_min_kPa,
-                                                     config_.stiffness_limits.stiffness_pressure_max_kPa);
-  FloatRange direct_pressure_range_ = float_range(config_.mpc_limits.pressure_min_kPa,
-                                                  config_.mpc_limits.pressure_max_kPa);
+  CommandRanges ranges_ = CommandRanges::from(config_);  // config_'s, also before the first configure()
   control::StiffnessTargetParams<float> stiffness_;
   estimation::JointFilterParams<float> filter_params_;
   estimation::ModelAccelRow<float> accel_row_;
