@@ -25,6 +25,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "softjoint/hal/can_bus.hpp"
@@ -67,6 +68,10 @@ class LinuxPort final : public fw::app::BoardPort {
   void read_sensors(fw::app::SensorReadings* readings) override;
   void write_valves(const float command[2]) override;
   bool receive_system_frame(protocol::CanFrame* frame) override;
+  // Every waiting frame, as before the boards' bound: a Linux tick has no instruction budget, and the socket
+  // drops what is not read, so under a flood (integration.nodes_can_utils) a bound of 2 a tick left an
+  // emergency stop waiting behind thousands of frames.
+  uint32_t system_frames_per_tick() override { return std::numeric_limits<uint32_t>::max(); }
   bool send_system_frame(const protocol::CanFrame& frame) override;
   bool receive_plant_frame(protocol::CanFrame* frame) override;
   bool send_plant_frame(const protocol::CanFrame& frame) override;

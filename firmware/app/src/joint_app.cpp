@@ -65,7 +65,8 @@ uint32_t JointApp::drain_plant_frames(bool* lockstep, uint32_t* lockstep_time_us
 uint32_t JointApp::drain_system_frames(uint64_t now_us, uint32_t* sent) {
   protocol::CanFrame f;
   uint32_t n = 0;
-  for (; n < kMaxSystemFramesPerTick; ++n) {
+  const uint32_t most = port_->system_frames_per_tick();
+  for (; n < most; ++n) {
     if (param_frame_held_) {
       if (mailbox_.busy()) return n;  // keep the order: nothing overtakes the held parameter frame
       f = held_param_frame_;

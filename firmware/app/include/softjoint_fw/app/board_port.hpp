@@ -26,6 +26,16 @@
 
 namespace softjoint::fw::app {
 
+// At most this many system-bus frames are handled per inner tick (a held parameter frame counts as one); the rest
+// wait in the port's receive ring, in order, for the next ticks (a full ring counts what it drops). This bounds the
+// tick by design: an operator frame costs 300 (heartbeat) to 640 (setpoint and its ack) M4F instructions, and the
+// bus can carry 8 a tick, which on the heaviest tick (heartbeat + telemetry + MPC request, every 300 ms) would
+// overrun it. 2, so that an operator's heartbeat and a command sent together take effect together (every
+// built-in scenario puts at most 2 frames on one tick, so a lockstep bus run stays bit-identical to the
+// in-process run); with 2 on the heaviest tick it stays within 10 k instructions (tests/firmware/images/
+// tick_bound.cpp, firmware_tick_bound).
+inline constexpr uint32_t kMaxSystemFramesPerTick = 2;
+
 // The samples a board took since the last inner tick; a field counts only when its fresh flag is set.
 struct SensorReadings {
   bool pressure_fresh = false;
@@ -55,6 +65,9 @@ class BoardPort {
 
   // The system bus (operator <-> joint). receive: false when nothing is queued. send: false if it was dropped.
   virtual bool receive_system_frame(protocol::CanFrame* frame) = 0;
+  // The most system frames one inner tick handles (JointApp reads it once a tick): kMaxSystemFramesPerTick on the
+  // boards, whose tick has an instruction budget and whose receive ring holds the rest.
+  virtual uint32_t system_frames_per_tick() { return kMaxSystemFramesPerTick; }
   virtual bool send_system_frame(const protocol::CanFrame& frame) = 0;
   // The plant I/O bus (simulated boards only; a real board returns false from both).
   virtual bool receive_plant_frame(protocol::CanFrame* frame) = 0;

@@ -77,15 +77,6 @@ struct TickProfile {
 
 inline constexpr int kWorstTicks = 4;
 
-// At most this many system-bus frames are handled per inner tick (a held parameter frame counts as one); the rest
-// wait in the port's receive ring, in order, for the next ticks (a full ring counts what it drops). This bounds the
-// tick by design: an operator frame costs 300 (heartbeat) to 640 (setpoint and its ack) M4F instructions, and the
-// bus can carry 8 a tick, which on the heaviest tick (heartbeat + telemetry + MPC request, every 300 ms) would
-// overrun it. 2, so that an operator's heartbeat and a command sent together take effect together (every
-// built-in scenario puts at most 2 frames on one tick, so a lockstep bus run stays bit-identical to the
-// in-process run); with 2 on the heaviest tick it stays within 10 k instructions (tests/firmware/images/
-// tick_bound.cpp, firmware_tick_bound).
-inline constexpr uint32_t kMaxSystemFramesPerTick = 2;
 
 struct AppStats {
   uint32_t ticks = 0;
